@@ -1,0 +1,28 @@
+# Two entry points for a fresh clone: `make demo` and `make test`. Every install step lives here or in pyproject.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-stamp
+
+.PHONY: demo test install clean bench
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q torch==2.13.0
+	$(PY) -m pip install -q -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/selfnav house show --seed 0 --out runs/demo/house
+
+test: $(STAMP)
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q tests
+
+bench: $(STAMP)
+	$(VENV)/bin/selfnav bench env --json
+
+clean:
+	rm -rf $(VENV) runs

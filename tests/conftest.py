@@ -1,0 +1,28 @@
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
+
+from actors.houses import HouseSpec, Material, Pose, Room, Solid  # noqa: E402
+
+
+def hand_plan(door=(1.0, 2.0), with_wall=True) -> HouseSpec:
+    """A 6 m x 3 m room split at x = 3 by a wall with a door from y = door[0] to door[1] (no furniture)."""
+    mats = (Material("plain", (200, 200, 200), (180, 180, 180), 1.0, 1),)
+    t = 0.05
+    solids = [Solid("box", (0, 0, 0), (t, 3, 2.5), 0, True, "wall"), Solid("box", (6 - t, 0, 0), (6, 3, 2.5), 0,
+                                                                             True, "wall"),
+              Solid("box", (0, 0, 0), (6, t, 2.5), 0, True, "wall"), Solid("box", (0, 3 - t, 0), (6, 3, 2.5), 0,
+                                                                            True, "wall")]
+    if with_wall:
+        solids += [Solid("box", (3 - t, 0, 0), (3 + t, door[0], 2.5), 0, True, "wall"),
+                   Solid("box", (3 - t, door[1], 0), (3 + t, 3, 2.5), 0, True, "wall")]
+    return HouseSpec(seed=0, n_floors=1, wall_height=2.5, storey_height=2.8, footprint=(0, 0, 6, 3),
+                     materials=mats, rooms=(Room(0, 0, "hall", (0, 0, 6, 3), 0, 0, 0),), solids=tuple(solids),
+                     stairs=(), start=Pose(0.5, 1.5, 0, 0.0))
+
+
+@pytest.fixture
+def plan():
+    return hand_plan()
