@@ -81,3 +81,64 @@ def bench_env(house=0, steps: int = 600, sizes=((160, 120), (64, 64))) -> dict:
     out["two_process"] = {"size": f"{w}x{h}", "one_process_fps": round(single, 1), "two_process_fps": round(two, 1),
                           "two_process_speedup": round(two / single, 3)}
     return out
+
+
+def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: int = 1) -> dict:
+    """Per preset: steps/s of one actor step (g, novelty against 100 and 500 entries, policy) with each part's
+    share, and learner samples/s of one PPO update on a batch of the preset's episode length."""
+    import torch
+
+    from agent.config import preset
+    from agent.memory import SceneMemory
+    from agent.nets import ReachabilityNet, make_policy
+    from learner.ppo import make_optimizer, ppo_update
+
+    torch.set_num_threads(threads)
+    out = {"threads": threads}
+    for name in presets:
+        cfg = preset(name)
+        e = cfg.env
+        rnet = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden).eval()
+        pol = make_policy("explore", cfg, rnet.feat_dim).eval()
+        obs = np.random.default_rng(0).integers(0, 255, (e.height, e.width, 3), dtype=np.uint8)
+        x = torch.from_numpy(obs)[None]
+        res = {}
+        for size in (100, 500):
+            mem = SceneMemory(rnet, tau=1.0, capacity=max(size, cfg.memory.capacity), obs_shape=obs.shape)
+            with torch.no_grad():
+                g = rnet.embed(x)[0]
+                for t in range(size):  # tau = 1 admits everything: a memory of exactly `size` entries
+                    mem.step(g + 0.01 * t, obs, t)
+            mfeat, msteps = mem.export()
+            mf, ms = torch.from_numpy(mfeat)[None], torch.from_numpy(msteps)[None]
+            tg = tn = tp = 0.0
+            with torch.no_grad():
+                for _ in range(repeats):
+                    t0 = time.perf_counter()
+                    g = rnet.embed(x)[0]
+                    t1 = time.perf_counter()
+                    mem.reach_probs(g).max()
+                    t2 = time.perf_counter()
+                    pol(x[None], torch.tensor([[size]]), mf, ms)
+                    t3 = time.perf_counter()
+                    tg, tn, tp = tg + t1 - t0, tn + t2 - t1, tp + t3 - t2
+            total = tg + tn + tp
+            res[f"memory_{size}"] = {"actor_steps_per_s": round(repeats / total, 1),
+                                     "share_g": round(tg / total, 3), "share_novelty": round(tn / total, 3),
+                                     "share_policy": round(tp / total, 3)}
+        T = min(cfg.ppo.episode_len, 100)
+        E = 2
+        batch = {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8),
+                 "actions": torch.randint(0, 3, (E, T)), "logp": torch.full((E, T), -1.0986),
+                 "values": torch.zeros(E, T), "rewards": torch.rand(E, T), "dones": torch.zeros(E, T, dtype=torch.bool),
+                 "valid": torch.ones(E, T, dtype=torch.bool), "t": torch.arange(T).repeat(E, 1),
+                 "last_value": torch.zeros(E), "mem": torch.randn(E, 100, rnet.feat_dim),
+                 "mem_step": torch.arange(100).repeat(E, 1)}
+        pc = cfg.ppo
+        pc.epochs, pc.minibatches = 1, 1
+        opt, sched = make_optimizer(pol.parameters(), pc)
+        t0 = time.perf_counter()
+        ppo_update(pol, opt, sched, batch, pc)
+        res["learner_samples_per_s"] = round(E * T / (time.perf_counter() - t0), 1)
+        out[name] = res
+    return out

@@ -63,6 +63,50 @@ def cmd_bench_env(a) -> int:
     return 0
 
 
+def _preset_cfg(name: str):
+    from agent.config import preset
+
+    return preset(name)
+
+
+def cmd_rnet_train(a) -> int:
+    import torch
+
+    from learner.rnet_job import train_job
+
+    torch.set_num_threads(a.threads)
+    cfg = _preset_cfg(a.preset)
+    res = train_job(a.house, cfg, a.out, seed=a.seed, resume=a.resume)
+    last = res["history"][-1] if res["history"] else {}
+    print(json.dumps({"out": res["out"], "frames": res["frames"], "pairs": res["pairs"], "last_epoch": last}))
+    return 0
+
+
+def cmd_rnet_eval(a) -> int:
+    import torch
+
+    from learner.rnet_job import eval_job
+
+    torch.set_num_threads(a.threads)
+    res = eval_job(a.run, seed=a.seed, quiet=a.json)
+    if a.json:
+        print(json.dumps(res, indent=1))
+    else:
+        t, g = res["temporal"], res["geodesic"]
+        print(f"temporal pairs: accuracy {t['pair_accuracy']:.3f}  roc_auc {t['roc_auc']:.3f}  (n={t['n_pairs']})")
+        if g.get("n_pairs"):
+            print(f"geodesic pairs: accuracy {g['pair_accuracy']:.3f}  roc_auc {g['roc_auc']:.3f}  (n={g['n_pairs']})")
+    return 0
+
+
+def cmd_bench_agent(a) -> int:
+    from deploy.bench import bench_agent
+
+    res = bench_agent(presets=tuple(a.presets.split(",")), threads=a.threads)
+    print(json.dumps(res, indent=1) if a.json else res)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="selfnav", description="Self-supervised visual navigation in generated "
                                  "PyBullet houses (Mezghani et al.): houses, training, evaluation, benchmarks.")
@@ -79,6 +123,24 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--height", type=int, default=120)
     show.set_defaults(fn=cmd_house_show)
 
+    rnet = sub.add_parser("rnet", help="stage 1: the reachability network R").add_subparsers(dest="sub",
+                                                                                           required=True,
+                                                                                           metavar="ACTION")
+    rt = rnet.add_parser("train", help="collect random walks in one house and train R on their frame pairs")
+    rt.add_argument("--house", default="0", help="house seed or spec JSON path (default 0)")
+    rt.add_argument("--preset", default="cpu", choices=("paper", "cpu", "tiny"), help="config preset (default cpu)")
+    rt.add_argument("--out", required=True, help="run folder (config, weights, checkpoints, history)")
+    rt.add_argument("--seed", type=int, default=0)
+    rt.add_argument("--resume", action="store_true", help="continue from the folder's last epoch checkpoint")
+    rt.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
+    rt.set_defaults(fn=cmd_rnet_train)
+    rv = rnet.add_parser("eval", help="accuracy and ROC AUC of R on fresh random walks (temporal and geodesic labels)")
+    rv.add_argument("run", help="a folder written by `selfnav rnet train`")
+    rv.add_argument("--seed", type=int, default=12345, help="seed of the fresh walks (default 12345)")
+    rv.add_argument("--json", action="store_true", help="print JSON")
+    rv.add_argument("--threads", type=int, default=2)
+    rv.set_defaults(fn=cmd_rnet_eval)
+
     bench = sub.add_parser("bench", help="benchmarks that print ratios").add_subparsers(dest="sub", required=True,
                                                                                         metavar="TARGET")
     be = bench.add_parser("env", help="render vs step throughput at 160x120 and 64x64, and two-process speed-up")
@@ -86,6 +148,11 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--steps", type=int, default=600, help="steps per measurement (default 600)")
     be.add_argument("--json", action="store_true", help="print JSON")
     be.set_defaults(fn=cmd_bench_env)
+    ba = bench.add_parser("agent", help="actor step (g, novelty at 100/500 entries, policy) and PPO throughput")
+    ba.add_argument("--presets", default="tiny,cpu,paper", help="comma-separated presets (default tiny,cpu,paper)")
+    ba.add_argument("--threads", type=int, default=1, help="torch threads (an actor uses 1; default 1)")
+    ba.add_argument("--json", action="store_true")
+    ba.set_defaults(fn=cmd_bench_agent)
     return ap
 
 

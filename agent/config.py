@@ -1,0 +1,224 @@
+"""One typed config for the whole system, with three presets.
+
+- `paper`: every value of the paper's section 4 (160x120 images, ResNet-18 g, 20 random walks of 20k steps, PPO
+  batches of 16 episodes of 1000 steps ...).
+- `cpu`: scaled so that the three stages of one small house train in about an hour on 2 CPU cores: 64x64 images,
+  a quarter-width ResNet-18, shorter walks and episodes. The structure is the paper's.
+- `tiny`: seconds, for tests.
+
+`validate()` reports every problem at once; `to_dict` / `from_dict` round-trip through JSON for run folders.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+
+
+@dataclass
+class EnvConfig:
+    width: int = 160
+    """Observation width in pixels (the paper: 160)."""
+    height: int = 120
+    """Observation height in pixels (the paper: 120)."""
+    forward_step: float = 1.0
+    """Metres moved by the forward action (the paper: 1 m)."""
+    turn_deg: float = 45.0
+    """Degrees turned by each turn action (the paper: 45)."""
+    n_rooms: int | None = None
+    """Rooms per floor of generated houses (None: drawn from 5..8)."""
+    n_floors: int = 1
+    """Floors of generated houses (1 or 2)."""
+
+
+@dataclass
+class RNetConfig:
+    g_width: float = 1.0
+    """Width multiplier of the ResNet-18 g (1.0: 512-d features, as the paper)."""
+    f_hidden: int = 512
+    """Width of f's two hidden layers (the paper: 512)."""
+    k: int = 5
+    """Maximal action distance of a positive pair (the paper: 5)."""
+    gamma: int = 5
+    """Negatives are at least gamma * k steps apart (Episodic Curiosity: 5)."""
+    n_walks: int = 20
+    """Random-walk trajectories per house (the paper: 20)."""
+    walk_len: int = 20_000
+    """Steps per random walk (the paper: 20k)."""
+    pairs_per_walk: int = 40_000
+    """Pairs drawn from each walk (the paper: 40k, so 800k pairs)."""
+    epochs: int = 20
+    batch: int = 128
+    lr: float = 0.1
+    momentum: float = 0.9
+    weight_decay: float = 1e-7
+
+
+@dataclass
+class MemoryConfig:
+    tau: float = 0.5
+    """Novelty threshold: x_t enters the SMB when max_m R(x_t, m) < tau; also the sparse navigation threshold."""
+    capacity: int = 1000
+    """Most entries an SMB holds. When full, nothing more is inserted and no curiosity reward is paid (the reward
+    is for entering the memory). The paper's episodes are 1000 steps, so the paper preset never reaches it."""
+    alpha: float = 1.0
+    """Curiosity reward per insertion."""
+    beta_ec: float = 0.5
+    """Episodic Curiosity's beta in alpha * (beta - s) (the continuous baseline)."""
+    beta_nav: float = 1.0
+    """Sparse navigation reward when R(x_t, x*) > tau."""
+
+
+@dataclass
+class PolicyConfig:
+    cnn_channels: tuple[int, int, int] = (32, 64, 128)
+    cnn_kernels: tuple[int, int, int] = (9, 7, 5)
+    cnn_strides: tuple[int, int, int] = (5, 4, 3)
+    d_model: int = 64
+    """Attention hidden dimension (the paper: 64)."""
+    heads: int = 2
+    ffn: int = 128
+    """Feed-forward hidden dimension (the paper: 128)."""
+    dropout: float = 0.1
+    max_age: int = 1000
+    """Temporal position embeddings cover ages 0..max_age steps (older entries share the last one)."""
+
+
+@dataclass
+class PPOConfig:
+    episodes_per_batch: int = 16
+    episode_len: int = 1000
+    epochs: int = 4
+    minibatches: int = 4
+    """Minibatches per epoch; each is a set of whole episodes."""
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip: float = 0.1
+    entropy_coef: float = 0.01
+    value_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    lr: float = 1e-4
+    weight_decay: float = 1e-7
+    rms_alpha: float = 0.98
+    rms_eps: float = 1e-5
+    warmup_steps: int = 300
+    """Optimiser steps of linear learning-rate warm-up."""
+    max_policy_lag: int = 2
+    """Steps collected by a policy more than this many versions old are masked out of the loss."""
+
+
+@dataclass
+class StageConfig:
+    explore_updates: int = 300
+    """PPO updates of the exploration stage."""
+    navigate_updates: int = 300
+    """PPO updates of the navigation stage."""
+    nav_explore_steps: int = 1000
+    """Exploration steps that build the SMB and graph before each navigation phase (the paper: 1000)."""
+    nav_steps: int = 1000
+    """Steps of each navigation phase (the paper: 1000)."""
+    dense_reward: bool = True
+    """Ours-dense (sparse + dense) when true, Ours-sparse when false."""
+
+
+@dataclass
+class Config:
+    preset: str = "paper"
+    env: EnvConfig = field(default_factory=EnvConfig)
+    rnet: RNetConfig = field(default_factory=RNetConfig)
+    memory: MemoryConfig = field(default_factory=MemoryConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    stages: StageConfig = field(default_factory=StageConfig)
+
+    def validate(self) -> "Config":
+        errs = []
+        e, r, m, pp = self.env, self.rnet, self.memory, self.ppo
+        if e.width < 16 or e.height < 16:
+            errs.append(f"env.width/height must be at least 16, got {e.width}x{e.height}")
+        if e.n_floors not in (1, 2):
+            errs.append(f"env.n_floors must be 1 or 2, got {e.n_floors}")
+        if not 0 < m.tau < 1:
+            errs.append(f"memory.tau must be in (0, 1), got {m.tau}")
+        if m.capacity < 2:
+            errs.append(f"memory.capacity must be at least 2, got {m.capacity}")
+        if r.k < 1 or r.gamma < 1:
+            errs.append(f"rnet.k and rnet.gamma must be at least 1, got {r.k}, {r.gamma}")
+        if r.walk_len <= r.gamma * r.k + 1:
+            errs.append(f"rnet.walk_len ({r.walk_len}) must exceed gamma*k+1 ({r.gamma * r.k + 1}) to have negatives")
+        if not 0 < r.g_width <= 4:
+            errs.append(f"rnet.g_width must be in (0, 4], got {r.g_width}")
+        if self.policy.d_model % self.policy.heads:
+            errs.append(f"policy.d_model ({self.policy.d_model}) must be divisible by policy.heads")
+        if pp.minibatches < 1 or pp.minibatches > pp.episodes_per_batch:
+            errs.append(f"ppo.minibatches must be in 1..episodes_per_batch, got {pp.minibatches}")
+        if not 0 < pp.gamma <= 1 or not 0 <= pp.gae_lambda <= 1:
+            errs.append("ppo.gamma must be in (0, 1] and ppo.gae_lambda in [0, 1]")
+        if errs:
+            raise ValueError("invalid config:\n  " + "\n  ".join(errs))
+        return self
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1, sort_keys=True)
+
+    @staticmethod
+    def from_dict(d: dict) -> "Config":
+        def build(cls, data, path):
+            if not isinstance(data, dict):
+                raise ValueError(f"config {path}: expected an object")
+            names = {f.name: f for f in dataclasses.fields(cls)}
+            unknown = set(data) - set(names)
+            if unknown:
+                raise ValueError(f"config {path}: unknown field(s) {sorted(unknown)}")
+            kw = {}
+            for k, v in data.items():
+                sub = _SECTIONS.get(k) if cls is Config else None
+                if sub is not None:
+                    kw[k] = build(sub, v, f"{path}.{k}" if path else k)
+                elif isinstance(v, list):
+                    kw[k] = tuple(v)
+                else:
+                    kw[k] = v
+            return cls(**kw)
+
+        return build(Config, d, "").validate()
+
+
+_SECTIONS = {"env": EnvConfig, "rnet": RNetConfig, "memory": MemoryConfig, "policy": PolicyConfig, "ppo": PPOConfig,
+             "stages": StageConfig}
+
+
+def preset(name: str) -> Config:
+    """The named preset: paper, cpu or tiny."""
+    if name == "paper":
+        return Config(preset="paper").validate()
+    if name == "cpu":
+        return Config(
+            preset="cpu",
+            env=EnvConfig(width=64, height=64, n_rooms=5),
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=4, walk_len=5000, pairs_per_walk=20_000, epochs=4,
+                            lr=0.05),
+            memory=MemoryConfig(capacity=400),
+            policy=PolicyConfig(max_age=300),
+            ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2),
+            stages=StageConfig(explore_updates=40, navigate_updates=40, nav_explore_steps=300, nav_steps=300),
+        ).validate()
+    if name == "tiny":
+        return Config(
+            preset="tiny",
+            env=EnvConfig(width=32, height=32, n_rooms=3),
+            rnet=RNetConfig(g_width=0.125, f_hidden=32, n_walks=2, walk_len=200, pairs_per_walk=400, epochs=1,
+                            batch=32, lr=0.05),
+            memory=MemoryConfig(capacity=64),
+            policy=PolicyConfig(d_model=16, heads=2, ffn=32, max_age=40),
+            ppo=PPOConfig(episodes_per_batch=2, episode_len=40, minibatches=1, epochs=1, warmup_steps=2),
+            stages=StageConfig(explore_updates=1, navigate_updates=1, nav_explore_steps=30, nav_steps=30),
+        ).validate()
+    raise ValueError(f"unknown preset {name!r}: choose paper, cpu or tiny")
+
+
+PRESETS = ("paper", "cpu", "tiny")

@@ -1,0 +1,137 @@
+"""The Scene Memory Buffer (SMB), novelty, and the memory graph G_t (paper sections 3.2 and 3.3).
+
+The SMB stores, per entry, the g-feature (for the policies' attention), the memory-side key of f's first layer
+(computed once at insertion, so novelty is one batched MLP pass over the whole memory), the view itself (navigation
+goals are images) and its insertion step. It resets per episode and only grows within one, so a trajectory can carry
+its final memory once and mask, per step, the entries inserted later.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from agent.nets import ReachabilityNet
+
+
+@dataclass
+class MemoryStep:
+    novelty: float
+    """s(x_t, M_{t-1}) = max_m R(x_t, m); 0 for an empty memory."""
+    inserted: bool
+    full: bool
+    """The memory was full, so a novel view could not enter."""
+    closest: int
+    """p_t: the entry closest to x_t after the update (x_t itself when inserted)."""
+
+
+class MemoryGraph:
+    """G_t: a directed graph over SMB entries; an edge (p_{t-1}, p_t) each time the closest entry changes."""
+
+    def __init__(self):
+        self.out: list[set[int]] = []
+        self.version = 0
+        self._dist_cache: tuple[int, int, np.ndarray] | None = None
+
+    def reset(self):
+        self.out = []
+        self.version = 0
+        self._dist_cache = None
+
+    def add_node(self) -> int:
+        self.out.append(set())
+        self.version += 1
+        return len(self.out) - 1
+
+    def add_edge(self, a: int, b: int):
+        if b not in self.out[a]:
+            self.out[a].add(b)
+            self.version += 1
+
+    def edges(self) -> list[tuple[int, int]]:
+        return [(a, b) for a, nb in enumerate(self.out) for b in sorted(nb)]
+
+    def distances_to(self, goal: int) -> np.ndarray:
+        """Shortest-path lengths (edges) from every node to `goal` along directed edges (inf if none): one
+        reverse BFS, cached until the graph changes."""
+        if self._dist_cache and self._dist_cache[0] == goal and self._dist_cache[1] == self.version:
+            return self._dist_cache[2]
+        n = len(self.out)
+        rev: list[list[int]] = [[] for _ in range(n)]
+        for a, nb in enumerate(self.out):
+            for b in nb:
+                rev[b].append(a)
+        dist = np.full(n, np.inf)
+        dist[goal] = 0
+        q = deque([goal])
+        while q:
+            v = q.popleft()
+            for u in rev[v]:
+                if dist[u] == np.inf:
+                    dist[u] = dist[v] + 1
+                    q.append(u)
+        self._dist_cache = (goal, self.version, dist)
+        return dist
+
+    def shortest_path_length(self, src: int, goal: int) -> float:
+        """l_t: the length of the shortest directed path from src to goal (inf when there is none)."""
+        return float(self.distances_to(goal)[src])
+
+
+class SceneMemory:
+    """The SMB of one episode, with its graph. All tensors on CPU; `rnet` is used in eval mode, without gradients."""
+
+    def __init__(self, rnet: ReachabilityNet, tau: float, capacity: int, obs_shape: tuple[int, int, int]):
+        self.rnet, self.tau, self.capacity = rnet, tau, capacity
+        d, hidden = rnet.feat_dim, rnet.f_b.out_features
+        self.feats = torch.zeros(capacity, d)
+        self.keys = torch.zeros(capacity, hidden)
+        self.obs = np.zeros((capacity, *obs_shape), np.uint8)
+        self.steps = np.full(capacity, -1, np.int64)
+        self.size = 0
+        self.graph = MemoryGraph()
+        self.prev_closest: int | None = None
+
+    def reset(self):
+        self.size = 0
+        self.steps[:] = -1
+        self.graph.reset()
+        self.prev_closest = None
+
+    @torch.no_grad()
+    def reach_probs(self, g_x: torch.Tensor) -> torch.Tensor:
+        """R(x_t, m) for every entry m, in one batched call: g_x [D] -> [J]."""
+        if self.size == 0:
+            return torch.zeros(0)
+        q = self.rnet.query_key(g_x[None])  # [1, H]
+        return torch.sigmoid(self.rnet.logits_from_keys(q, self.keys[: self.size]))  # [J]
+
+    @torch.no_grad()
+    def step(self, g_x: torch.Tensor, obs: np.ndarray, t: int) -> MemoryStep:
+        """The SMB update rule (eq. 1) and the graph update, for the view x_t with feature g_x at step t."""
+        probs = self.reach_probs(g_x)
+        novelty = float(probs.max()) if len(probs) else 0.0
+        full = self.size >= self.capacity
+        inserted = novelty < self.tau and not full
+        if inserted:
+            j = self.size
+            self.feats[j] = g_x
+            self.keys[j] = self.rnet.memory_key(g_x[None])[0]
+            self.obs[j] = obs
+            self.steps[j] = t
+            self.size += 1
+            self.graph.add_node()
+            closest = j
+        else:
+            closest = int(probs.argmax())
+        if self.prev_closest is not None and closest != self.prev_closest:
+            self.graph.add_edge(self.prev_closest, closest)
+        self.prev_closest = closest
+        return MemoryStep(novelty, inserted, full and novelty < self.tau, closest)
+
+    def export(self) -> tuple[np.ndarray, np.ndarray]:
+        """The episode's memory for the learner: features [J, D] float32 and insertion steps [J] int64."""
+        return self.feats[: self.size].numpy().copy(), self.steps[: self.size].copy()

@@ -1,0 +1,224 @@
+"""The networks: ResNet-18 g, the reachability network R = f(g(x_i), g(x_j)), the policy CNN and the policies.
+
+Images enter as uint8 [B, H, W, 3] and are scaled to [0, 1] here, so callers never normalise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+
+def to_chw(x: torch.Tensor) -> torch.Tensor:
+    """uint8 [B, H, W, 3] -> float [B, 3, H, W] in [0, 1]."""
+    return x.permute(0, 3, 1, 2).float().div_(255.0)
+
+
+# --- ResNet-18 (He et al.), written here because torchvision does not import beside this torch ----------------------
+
+
+class BasicBlock(nn.Module):
+    def __init__(self, cin: int, cout: int, stride: int):
+        super().__init__()
+        self.conv1 = nn.Conv2d(cin, cout, 3, stride, 1, bias=False)
+        self.bn1 = nn.BatchNorm2d(cout)
+        self.conv2 = nn.Conv2d(cout, cout, 3, 1, 1, bias=False)
+        self.bn2 = nn.BatchNorm2d(cout)
+        self.down = None
+        if stride != 1 or cin != cout:
+            self.down = nn.Sequential(nn.Conv2d(cin, cout, 1, stride, bias=False), nn.BatchNorm2d(cout))
+
+    def forward(self, x):
+        out = F.relu(self.bn1(self.conv1(x)))
+        out = self.bn2(self.conv2(out))
+        return F.relu(out + (x if self.down is None else self.down(x)))
+
+
+class ResNet18(nn.Module):
+    """ResNet-18 without its classifier: [B, 3, H, W] -> [B, 512 * width]. width scales every stage."""
+
+    def __init__(self, width: float = 1.0):
+        super().__init__()
+        chans = [max(8, int(round(c * width))) for c in (64, 128, 256, 512)]
+        self.stem = nn.Sequential(nn.Conv2d(3, chans[0], 7, 2, 3, bias=False), nn.BatchNorm2d(chans[0]),
+                                  nn.ReLU(inplace=True), nn.MaxPool2d(3, 2, 1))
+        layers, cin = [], chans[0]
+        for i, c in enumerate(chans):
+            layers += [BasicBlock(cin, c, 1 if i == 0 else 2), BasicBlock(c, c, 1)]
+            cin = c
+        self.layers = nn.Sequential(*layers)
+        self.out_dim = chans[-1]
+        for m in self.modules():
+            if isinstance(m, nn.Conv2d):
+                nn.init.kaiming_normal_(m.weight, mode="fan_out", nonlinearity="relu")
+
+    def forward(self, x):
+        return torch.flatten(F.adaptive_avg_pool2d(self.layers(self.stem(x)), 1), 1)
+
+
+class ReachabilityNet(nn.Module):
+    """R(x_i, x_j) = f(g(x_i), g(x_j)) (paper section 3.1), f an MLP with two hidden layers.
+
+    f's first layer acts on [g_i; g_j] and is split as W_a g_i + W_b g_j + b, so the memory side W_b m can be computed
+    once, when m enters the SMB (`memory_key`), and novelty against J entries costs one [J, hidden] MLP pass.
+    """
+
+    def __init__(self, g_width: float = 1.0, hidden: int = 512):
+        super().__init__()
+        self.g = ResNet18(g_width)
+        d = self.g.out_dim
+        self.feat_dim = d
+        self.f_a = nn.Linear(d, hidden)  # the current-observation half of f's first layer (holds the bias)
+        self.f_b = nn.Linear(d, hidden, bias=False)  # the memory half
+        self.f_rest = nn.Sequential(nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(), nn.Linear(hidden, 1))
+
+    def embed(self, x_uint8: torch.Tensor) -> torch.Tensor:
+        """g: uint8 [B, H, W, 3] -> [B, D]."""
+        return self.g(to_chw(x_uint8))
+
+    def query_key(self, g_x: torch.Tensor) -> torch.Tensor:
+        return self.f_a(g_x)
+
+    def memory_key(self, g_m: torch.Tensor) -> torch.Tensor:
+        return self.f_b(g_m)
+
+    def logits_from_keys(self, q: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
+        """q [..., H] (query side), k [..., H] (memory side), broadcast -> logits [...]."""
+        return self.f_rest(q + k).squeeze(-1)
+
+    def f(self, g_i: torch.Tensor, g_j: torch.Tensor) -> torch.Tensor:
+        """Logit of R for feature pairs [B, D], [B, D] -> [B]."""
+        return self.logits_from_keys(self.query_key(g_i), self.memory_key(g_j))
+
+    def forward(self, x_i: torch.Tensor, x_j: torch.Tensor) -> torch.Tensor:
+        """Logits of R for image pairs."""
+        g = self.embed(torch.cat([x_i, x_j]))
+        return self.f(g[: len(x_i)], g[len(x_i):])
+
+
+# --- policies -------------------------------------------------------------------------------------------------------
+
+
+class PolicyCNN(nn.Module):
+    """The policy CNN (a network other than g): 3 conv layers, kernels [9, 7, 5], strides [5, 4, 3], channels
+    [32, 64, 128]. Layers whose input is smaller than the kernel are padded, so small presets' images fit."""
+
+    def __init__(self, height: int, width: int, channels=(32, 64, 128), kernels=(9, 7, 5), strides=(5, 4, 3)):
+        super().__init__()
+        layers, cin, h, w = [], 3, height, width
+        for c, k, s in zip(channels, kernels, strides):
+            pad = max(0, math.ceil((k - min(h, w)) / 2))
+            layers += [nn.Conv2d(cin, c, k, s, pad), nn.ReLU()]
+            h, w = (h + 2 * pad - k) // s + 1, (w + 2 * pad - k) // s + 1
+            cin = c
+        self.net = nn.Sequential(*layers, nn.Flatten())
+        self.out_dim = cin * h * w
+
+    def forward(self, x_uint8):
+        return self.net(to_chw(x_uint8))
+
+
+class MemoryTransformer(nn.Module):
+    """One Transformer layer from the current features c_t onto the SMB (paper eq. 2):
+    e_t = LN(Att(c_t, M_{t-1}) + c_t), h_t = LN(MLP(e_t) + e_t), with absolute temporal position embeddings of
+    each entry's age (t - insertion step) added to its key. A learned null entry is always visible, so the first
+    step (empty memory) is defined."""
+
+    def __init__(self, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float, max_age: int):
+        super().__init__()
+        self.heads, self.d, self.max_age = heads, d_model, max_age
+        self.mem_in = nn.Linear(mem_dim, d_model)
+        self.age = nn.Embedding(max_age + 1, d_model)
+        self.null = nn.Parameter(torch.zeros(1, 1, d_model))
+        self.q, self.k, self.v = (nn.Linear(d_model, d_model) for _ in range(3))
+        self.o = nn.Linear(d_model, d_model)
+        self.ln1, self.ln2 = nn.LayerNorm(d_model), nn.LayerNorm(d_model)
+        self.mlp = nn.Sequential(nn.Linear(d_model, ffn), nn.ReLU(), nn.Dropout(dropout), nn.Linear(ffn, d_model))
+        self.drop = nn.Dropout(dropout)
+
+    def forward(self, c: torch.Tensor, mem: torch.Tensor, mem_step: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        """c [E, T, d] queries at steps t [E, T]; mem [E, J, Dm] entries inserted at mem_step [E, J] (-1: padding).
+        Step t sees the entries with 0 <= mem_step < t (M_{t-1}). Returns h [E, T, d]."""
+        E, T, _ = c.shape
+        J = mem.shape[1]
+        H, dh = self.heads, self.d // self.heads
+        m = self.mem_in(mem)  # [E, J, d]
+        age = (t[:, :, None] - mem_step[:, None, :]).clamp(0, self.max_age)  # [E, T, J]
+        visible = (mem_step[:, None, :] >= 0) & (mem_step[:, None, :] < t[:, :, None])  # [E, T, J]
+        q = self.q(c).view(E, T, H, dh).transpose(1, 2)  # [E, H, T, dh]
+        k_m = self.k(m).view(E, J, H, dh).transpose(1, 2)  # [E, H, J, dh]
+        k_age = self.k.weight @ self.age.weight.T  # [d, A]: key of each age embedding, added per (t, j)
+        v = self.v(m).view(E, J, H, dh).transpose(1, 2)
+        k_null = self.k(self.null).view(1, H, 1, dh)
+        v_null = self.v(self.null).view(1, H, 1, dh)
+        scores = torch.einsum("ehtd,ehjd->ehtj", q, k_m)
+        # age term: q . (W_k age_emb) without materialising [E, T, J, d] keys
+        qa = torch.einsum("ehtd,hda->ehta", q, k_age.view(H, dh, -1))  # [E, H, T, A]
+        scores = scores + torch.gather(qa, 3, age[:, None].expand(E, H, T, J))
+        scores = scores.masked_fill(~visible[:, None], float("-inf"))
+        s_null = (q * k_null).sum(-1, keepdim=True)  # [E, H, T, 1]
+        attn = torch.softmax(torch.cat([s_null, scores], -1) / math.sqrt(dh), -1)
+        attn = self.drop(attn)
+        out = attn[..., :1] * v_null + torch.einsum("ehtj,ehjd->ehtd", attn[..., 1:], v)
+        out = self.o(out.transpose(1, 2).reshape(E, T, self.d))
+        e = self.ln1(c + self.drop(out))
+        return self.ln2(e + self.drop(self.mlp(e)))
+
+
+class SMBPolicy(nn.Module):
+    """Exploration (goal=False) or navigation (goal=True) policy: CNN features of x_t (and of the goal x*),
+    a Transformer layer over the SMB, then linear policy logits and value (paper eqs. 2 and 5)."""
+
+    def __init__(self, cnn: PolicyCNN, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float,
+                 max_age: int, goal: bool, n_actions: int = 3):
+        super().__init__()
+        self.cnn, self.goal = cnn, goal
+        self.c_in = nn.Linear(cnn.out_dim * (2 if goal else 1), d_model)
+        self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age)
+        self.pi = nn.Linear(d_model, n_actions)
+        self.v = nn.Linear(d_model, 1)
+
+    def forward(self, obs, t, mem, mem_step, goal=None):
+        """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3].
+        Returns logits [E, T, A] and value [E, T]."""
+        E, T = obs.shape[:2]
+        c = self.cnn(obs.flatten(0, 1))  # [E*T, C]
+        if self.goal:
+            c = torch.cat([c, self.cnn(goal.flatten(0, 1))], -1)
+        c = self.c_in(c).view(E, T, -1)
+        h = self.att(c, mem, mem_step, t)
+        return self.pi(h), self.v(h).squeeze(-1)
+
+
+class FeedForwardPolicy(nn.Module):
+    """No memory: policy and value on c_t alone (the EC baseline and the no-memory ablation), or on
+    [CNN(x_t), CNN(x*)] (goal=True: the supervised navigation baseline)."""
+
+    def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3):
+        super().__init__()
+        self.cnn, self.goal = cnn, goal
+        self.body = nn.Sequential(nn.Linear(cnn.out_dim * (2 if goal else 1), d_model), nn.ReLU())
+        self.pi = nn.Linear(d_model, n_actions)
+        self.v = nn.Linear(d_model, 1)
+
+    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None):
+        E, T = obs.shape[:2]
+        c = self.cnn(obs.flatten(0, 1))
+        if self.goal:
+            c = torch.cat([c, self.cnn(goal.flatten(0, 1))], -1)
+        h = self.body(c).view(E, T, -1)
+        return self.pi(h), self.v(h).squeeze(-1)
+
+
+def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
+    """kind: 'explore' | 'navigate' (SMB attention), 'explore_nomem' | 'navigate_ff' (feed-forward)."""
+    pc, ec = cfg.policy, cfg.env
+    cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides)
+    if kind in ("explore", "navigate"):
+        return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate")
+    if kind in ("explore_nomem", "navigate_ff"):
+        return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff")
+    raise ValueError(f"unknown policy kind {kind!r}")

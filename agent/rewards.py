@@ -1,0 +1,73 @@
+"""Every reward of the paper and its baselines, as pure functions of plain numbers or arrays.
+
+Intrinsic rewards (what the agent may use): `curiosity_reward` (ours, eq. 3), `ec_reward` (Episodic Curiosity's
+continuous bonus), `sparse_nav_reward` (eq. 6), `dense_nav_rewards` (eq. 7). Oracle rewards (ground truth, for the
+supervised baselines only) carry the `oracle_` prefix.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def curiosity_reward(novelty: float, tau: float, alpha: float, memory_full: bool = False) -> float:
+    """alpha * 1{s(x_t, M_{t-1}) < tau}: paid when the view enters the SMB. With an empty memory s = 0, so the first
+    view is rewarded. A full memory admits nothing and pays nothing (see MemoryConfig.capacity)."""
+    return 0.0 if memory_full else alpha * float(novelty < tau)
+
+
+def ec_reward(novelty: float, alpha: float, beta: float) -> float:
+    """Episodic Curiosity's continuous bonus alpha * (beta - s(x_t, M_{t-1})) (Savinov et al.)."""
+    return alpha * (beta - novelty)
+
+
+def sparse_nav_reward(reach_prob: float, tau: float, beta: float) -> float:
+    """beta * 1{R(x_t, x*) > tau}: the agent believes it has reached its goal."""
+    return beta * float(reach_prob > tau)
+
+
+def dense_nav_rewards(lengths) -> np.ndarray:
+    """r_t = max(0, min_{t' < t} l_{t'} - l_t) over a sequence of graph distances l_t to the goal (eq. 7).
+
+    r_0 = 0 (there is no earlier distance). Unreachable steps (l_t = inf) earn 0 and leave the running minimum as it
+    was; until a finite distance has been seen, the running minimum is undefined and rewards are 0. So the rewards
+    sum to (first finite l) - (smallest l reached): the graph distance at the start when the goal is reachable.
+    """
+    out = np.zeros(len(lengths))
+    best = math.inf
+    for t, l in enumerate(lengths):
+        if math.isfinite(l):
+            if math.isfinite(best):
+                out[t] = max(0.0, best - l)
+            best = min(best, l)
+    return out
+
+
+class DenseNavTracker:
+    """The online form of `dense_nav_rewards`: one call per step, same numbers."""
+
+    def __init__(self):
+        self.best = math.inf
+
+    def reset(self):
+        self.best = math.inf
+
+    def __call__(self, length: float) -> float:
+        if not math.isfinite(length):
+            return 0.0
+        r = max(0.0, self.best - length) if math.isfinite(self.best) else 0.0
+        self.best = min(self.best, length)
+        return r
+
+
+def oracle_coverage_reward(new_cell: bool, bonus: float = 1.0) -> float:
+    """The supervised exploration topline's reward: `bonus` for each newly visited 1 m x 1 m cell."""
+    return bonus if new_cell else 0.0
+
+
+def oracle_goal_reward(distance: float, radius: float = 1.0, bonus: float = 10.0) -> float:
+    """The supervised navigation baseline's reward: `bonus` when the true distance to the goal is under `radius`.
+    An unreachable goal (distance inf) pays nothing."""
+    return bonus if distance < radius else 0.0

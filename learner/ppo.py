@@ -1,0 +1,124 @@
+"""PPO: GAE and the clipped losses as pure functions of tensors, and the update step over whole episodes.
+
+Batch layout (one stage's PPO batch, E episodes of T steps, episodes padded to the same T):
+    obs [E, T, H, W, 3] uint8     actions [E, T] int64      logp, values, rewards [E, T] float
+    dones [E, T] bool (the step ends an episode or a navigation goal)      valid [E, T] bool (stale/padded: False)
+    t [E, T] int64 (step within the episode, for memory masking)          last_value [E] float (bootstrap)
+    mem [E, J, D] float, mem_step [E, J] int64 (-1 pads)  (memory policies)
+    goal_images [E, G, H, W, 3] uint8, goal_id [E, T] int64              (navigation policies)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import torch
+import torch.nn as nn
+
+
+def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor, last_value: torch.Tensor, gamma: float,
+        lam: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """Generalised advantage estimation over [E, T] (Schulman et al. 2016):
+    delta_t = r_t + gamma * V(s_{t+1}) * (1 - d_t) - V(s_t);  A_t = delta_t + gamma * lam * (1 - d_t) * A_{t+1}.
+    d_t marks that step t ended its episode (no bootstrap across it). Returns (advantages, returns = A + V)."""
+    E, T = rewards.shape
+    adv = torch.zeros_like(rewards)
+    next_adv = torch.zeros(E, dtype=rewards.dtype)
+    next_value = last_value.to(rewards.dtype)
+    notdone = 1.0 - dones.to(rewards.dtype)
+    for t in reversed(range(T)):
+        delta = rewards[:, t] + gamma * next_value * notdone[:, t] - values[:, t]
+        next_adv = delta + gamma * lam * notdone[:, t] * next_adv
+        adv[:, t] = next_adv
+        next_value = values[:, t]
+    return adv, adv + values
+
+
+class PPOLoss(NamedTuple):
+    total: torch.Tensor
+    policy: torch.Tensor
+    value: torch.Tensor
+    entropy: torch.Tensor
+    approx_kl: torch.Tensor
+    clipfrac: torch.Tensor
+
+
+def ppo_loss(new_logp, old_logp, adv, new_value, returns, entropy, valid, clip: float, value_coef: float,
+             entropy_coef: float) -> PPOLoss:
+    """The clipped surrogate (Schulman et al. 2017) with value loss and entropy bonus, averaged over valid steps:
+    L = -min(rho A, clip(rho, 1-eps, 1+eps) A) + c_v (V - R)^2 / 2 - c_e H, rho = exp(logp - logp_old)."""
+    w = valid.to(new_logp.dtype)
+    n = w.sum().clamp(min=1.0)
+    ratio = torch.exp(new_logp - old_logp)
+    surr = torch.minimum(ratio * adv, torch.clamp(ratio, 1 - clip, 1 + clip) * adv)
+    pol = -(surr * w).sum() / n
+    val = 0.5 * (((new_value - returns) ** 2) * w).sum() / n
+    ent = (entropy * w).sum() / n
+    with torch.no_grad():
+        kl = (((ratio - 1) - (new_logp - old_logp)) * w).sum() / n
+        cf = (((ratio - 1).abs() > clip).to(w.dtype) * w).sum() / n
+    return PPOLoss(pol + value_coef * val - entropy_coef * ent, pol, val, ent, kl, cf)
+
+
+def make_optimizer(params, cfg) -> tuple[torch.optim.Optimizer, torch.optim.lr_scheduler.LambdaLR]:
+    """RMSprop as the paper (lr 1e-4, alpha 0.98, eps 1e-5, weight decay 1e-7) with linear warm-up."""
+    opt = torch.optim.RMSprop(params, lr=cfg.lr, alpha=cfg.rms_alpha, eps=cfg.rms_eps, weight_decay=cfg.weight_decay)
+    warm = max(1, cfg.warmup_steps)
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: min(1.0, (s + 1) / warm))
+    return opt, sched
+
+
+def _select(batch: dict, idx: torch.Tensor) -> dict:
+    return {k: v[idx] for k, v in batch.items() if isinstance(v, torch.Tensor) and v.dim() > 0}
+
+
+def policy_forward(policy: nn.Module, mb: dict):
+    """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes."""
+    goal = None
+    if "goal_images" in mb:
+        E, T = mb["goal_id"].shape
+        goal = mb["goal_images"][torch.arange(E)[:, None], mb["goal_id"]]  # [E, G, ...] -> [E, T, ...]
+    return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), goal)
+
+
+def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:
+    """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes."""
+    with torch.no_grad():
+        adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], batch["last_value"], cfg.gamma,
+                       cfg.gae_lambda)
+        v = batch["valid"]
+        m = adv[v].mean() if v.any() else adv.mean()
+        s = adv[v].std() if v.sum() > 1 else torch.tensor(1.0)
+        adv = (adv - m) / (s + 1e-8)
+    data = {**batch, "adv": adv, "ret": ret}
+    E = batch["actions"].shape[0]
+    stats: dict[str, list[float]] = {k: [] for k in PPOLoss._fields}
+    policy.train()
+    for _ in range(cfg.epochs):
+        perm = torch.randperm(E, generator=generator)
+        for chunk in torch.chunk(perm, min(cfg.minibatches, E)):
+            mb = _select(data, chunk)
+            logits, value = policy_forward(policy, mb)
+            dist = torch.distributions.Categorical(logits=logits)
+            loss = ppo_loss(dist.log_prob(mb["actions"]), mb["logp"], mb["adv"], value, mb["ret"], dist.entropy(),
+                            mb["valid"], cfg.clip, cfg.value_coef, cfg.entropy_coef)
+            opt.zero_grad(set_to_none=True)
+            loss.total.backward()
+            nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)
+            opt.step()
+            sched.step()
+            for k, val in zip(PPOLoss._fields, loss):
+                stats[k].append(float(val.detach()))
+    out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}
+    out["losses/explained_variance"] = _explained_variance(batch["values"], ret, batch["valid"])
+    out["charts/lr"] = sched.get_last_lr()[0]
+    return out
+
+
+def _explained_variance(values, returns, valid) -> float:
+    y, p = returns[valid], values[valid]
+    if len(y) < 2:
+        return math.nan
+    var = y.var()
+    return float(1 - (y - p).var() / var) if var > 0 else math.nan

@@ -1,0 +1,140 @@
+"""`selfnav rnet train` / `selfnav rnet eval`: stage 1 on one house, in one process, into a run folder.
+
+A folder holds config.json, rnet.pt (weights), rnet_ckpt.pt (weights + optimiser + epoch, for --resume),
+history.json (per-epoch loss and accuracy) and, after eval, eval.json.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from agent.config import Config
+from agent.nets import ReachabilityNet
+from learner.rnet import pair_metrics, predict_pairs, sample_pairs, train_rnet
+from learner.checkpoint import atomic_save, atomic_write_text
+
+
+def make_env(house, cfg: Config, max_steps: int):
+    import gymnasium as gym
+
+    import actors  # noqa: F401
+
+    e = cfg.env
+    return gym.make("selfnav/House-v0", house=house, width=e.width, height=e.height, forward_step=e.forward_step,
+                    turn_deg=e.turn_deg, max_steps=max_steps, n_rooms=e.n_rooms, n_floors=e.n_floors)
+
+
+def collect_walks(house, cfg: Config, n_walks: int, walk_len: int, seed: int, quiet: bool = False):
+    from actors.rollout import random_walk
+
+    env = make_env(house, cfg, max_steps=walk_len + 1)
+    rng = np.random.default_rng(seed)
+    with tqdm(total=n_walks * walk_len, desc="random walks", unit="step", disable=quiet) as bar:
+        walks = [random_walk(env, walk_len, rng, progress=bar) for _ in range(n_walks)]
+    return env, walks
+
+
+def walks_to_pairs(walks, cfg: Config, per_walk: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """All frames stacked, and pairs indexing them (each walk's pairs offset into the stack)."""
+    frames = np.concatenate([w.obs for w in walks])
+    pairs, off = [], 0
+    for w in walks:
+        p = sample_pairs(len(w.obs), per_walk, cfg.rnet.k, cfg.rnet.gamma, rng)
+        p[:, :2] += off
+        pairs.append(p)
+        off += len(w.obs)
+    return frames, np.concatenate(pairs)
+
+
+def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False, quiet: bool = False) -> dict:
+    os.makedirs(out, exist_ok=True)
+    atomic_write_text(os.path.join(out, "config.json"), cfg.to_json())
+    with open(os.path.join(out, "house.json"), "w") as f:
+        json.dump({"house": house}, f)
+    torch.manual_seed(seed)
+    r = cfg.rnet
+    _, walks = collect_walks(house, cfg, r.n_walks, r.walk_len, seed, quiet)
+    rng = np.random.default_rng(seed + 1)
+    frames, pairs = walks_to_pairs(walks, cfg, r.pairs_per_walk, rng)
+    net = ReachabilityNet(r.g_width, r.f_hidden)
+    start, opt_state, history = 0, None, []
+    ckpt_path = os.path.join(out, "rnet_ckpt.pt")
+    if resume and os.path.exists(ckpt_path):
+        ck = torch.load(ckpt_path, weights_only=False)
+        net.load_state_dict(ck["model"])
+        start, opt_state, history = ck["epoch"], ck["optim"], ck["history"]
+        rng = np.random.default_rng([seed + 1, start])
+
+    def on_epoch(epoch, net, opt, stats):
+        history.append(stats)
+        atomic_save({"model": net.state_dict(), "optim": opt.state_dict(), "epoch": epoch, "history": history},
+                    ckpt_path)
+        atomic_save(net.state_dict(), os.path.join(out, "rnet.pt"))
+        atomic_write_text(os.path.join(out, "history.json"), json.dumps(history, indent=1))
+
+    total = max(0, r.epochs - start) * len(pairs)
+    with tqdm(total=total, desc="train R", unit="pair", disable=quiet) as bar:
+        train_rnet(net, frames, pairs, r, rng, progress=bar, start_epoch=start, opt_state=opt_state,
+                   on_epoch=on_epoch)
+    if not os.path.exists(os.path.join(out, "rnet.pt")):
+        atomic_save(net.state_dict(), os.path.join(out, "rnet.pt"))
+    return {"out": out, "frames": int(len(frames)), "pairs": int(len(pairs)), "history": history}
+
+
+def load_rnet(folder: str) -> tuple[ReachabilityNet, Config]:
+    path = os.path.join(folder, "config.json")
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{folder} is not an R run folder: no config.json")
+    with open(path) as f:
+        cfg = Config.from_dict(json.load(f))
+    net = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden)
+    net.load_state_dict(torch.load(os.path.join(folder, "rnet.pt"), weights_only=True))
+    net.eval()
+    return net, cfg
+
+
+def geodesic_pairs(env, walks, rng, n: int, near: float = 1.0, far: float = 3.0, anchors: int = 60) -> np.ndarray:
+    """Balanced pairs labelled by true geodesic distance between the frames' positions: 1 if <= near, 0 if >= far.
+    Indices refer to the stacked frames of `walks`."""
+    geo = env.unwrapped.geometry
+    states = [s for w in walks for s in w.states]
+    nodes = np.array([geo.state_node(s) if geo.state_node(s) is not None else -1 for s in states])
+    pos, neg = [], []
+    for a in rng.choice(np.flatnonzero(nodes >= 0), size=min(anchors, int((nodes >= 0).sum())), replace=False):
+        d = geo.distance_field(int(nodes[a]))
+        dd = np.where(nodes >= 0, d[np.maximum(nodes, 0)], np.inf)
+        near_idx, far_idx = np.flatnonzero(dd <= near), np.flatnonzero((dd >= far) & np.isfinite(dd))
+        near_idx = near_idx[near_idx != a]
+        k = n // (2 * anchors) + 1
+        if len(near_idx) and len(far_idx):
+            pos += [(a, int(j), 1) for j in rng.choice(near_idx, k)]
+            neg += [(a, int(j), 0) for j in rng.choice(far_idx, k)]
+    m = min(len(pos), len(neg))
+    return np.array(pos[:m] + neg[:m], np.int64).reshape(-1, 3)
+
+
+def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | None = None,
+             n_pairs: int = 4000, quiet: bool = False) -> dict:
+    """pair_accuracy and roc_auc on temporally labelled pairs from fresh random walks, and the same two on pairs
+    labelled by geodesic distance (near <= 1 m, far >= 3 m)."""
+    net, cfg = load_rnet(folder)
+    with open(os.path.join(folder, "house.json")) as f:
+        house = json.load(f)["house"]
+    walk_len = walk_len or min(cfg.rnet.walk_len, 2000)
+    env, walks = collect_walks(house, cfg, n_walks, walk_len, seed, quiet)
+    rng = np.random.default_rng(seed)
+    frames, pairs = walks_to_pairs(walks, cfg, n_pairs // n_walks, rng)
+    out = {"house": house, "preset": cfg.preset, "temporal": pair_metrics(predict_pairs(net, frames, pairs),
+                                                                           pairs[:, 2])}
+    gp = geodesic_pairs(env, walks, rng, n_pairs)
+    out["geodesic"] = pair_metrics(predict_pairs(net, frames, gp), gp[:, 2]) if len(gp) else {"n_pairs": 0}
+    out["pair_accuracy"] = out["temporal"]["pair_accuracy"]
+    out["roc_auc"] = out["temporal"]["roc_auc"]
+    atomic_write_text(os.path.join(folder, "eval.json"), json.dumps(out, indent=1))
+    env.close()
+    return out

@@ -1,0 +1,77 @@
+import numpy as np
+import torch
+import torch.nn as nn
+
+from agent.memory import MemoryGraph, SceneMemory
+from agent.nets import ReachabilityNet
+
+
+class LineR(nn.Module):
+    """A hand-made R on a line: features are positions; R(a, b) = sigmoid(10 (1 - |a - b|)), > 0.5 within 1 m."""
+
+    feat_dim = 1
+
+    def __init__(self):
+        super().__init__()
+        self.f_b = nn.Linear(1, 1, bias=False)
+
+    def query_key(self, g):
+        return g
+
+    def memory_key(self, g):
+        return -g
+
+    def logits_from_keys(self, q, k):
+        return (10 * (1 - (q + k).abs())).squeeze(-1)
+
+
+def _mem(cap=10):
+    return SceneMemory(LineR(), tau=0.5, capacity=cap, obs_shape=(2, 2, 3))
+
+
+def _feed(mem, xs):
+    return [mem.step(torch.tensor([float(x)]), np.zeros((2, 2, 3), np.uint8), t) for t, x in enumerate(xs)]
+
+
+def test_insertion_rule_closest_and_graph():
+    mem = _mem()
+    out = _feed(mem, [0.0, 0.5, 1.6, 0.9, 3.0, 1.7, 0.1])
+    assert [o.inserted for o in out] == [True, False, True, False, True, False, False]
+    assert out[0].novelty == 0.0  # empty memory
+    assert [o.closest for o in out] == [0, 0, 1, 1, 2, 1, 0]
+    assert mem.size == 3 and list(mem.steps[:3]) == [0, 2, 4]
+    assert mem.graph.edges() == [(0, 1), (1, 0), (1, 2), (2, 1)]
+    assert mem.graph.shortest_path_length(0, 2) == 2
+    assert mem.graph.shortest_path_length(2, 2) == 0
+
+
+def test_directed_graph_and_unreachable():
+    g = MemoryGraph()
+    for _ in range(3):
+        g.add_node()
+    g.add_edge(0, 1)
+    assert g.shortest_path_length(0, 1) == 1
+    assert g.shortest_path_length(1, 0) == float("inf")  # directed
+    assert g.shortest_path_length(2, 0) == float("inf")
+
+
+def test_capacity_bound_and_reset():
+    mem = _mem(cap=2)
+    out = _feed(mem, [0.0, 2.0, 4.0])
+    assert mem.size == 2 and out[2].full and not out[2].inserted
+    mem.reset()
+    assert mem.size == 0 and mem.graph.edges() == []
+    assert _feed(mem, [7.0])[0].inserted
+
+
+def test_batched_novelty_equals_pairwise_f():
+    torch.manual_seed(0)
+    net = ReachabilityNet(g_width=0.125, hidden=32).eval()
+    mem = SceneMemory(net, tau=0.99, capacity=50, obs_shape=(32, 32, 3))
+    feats = torch.randn(20, net.feat_dim)
+    for t, f in enumerate(feats):
+        mem.step(f, np.zeros((32, 32, 3), np.uint8), t)
+    x = torch.randn(net.feat_dim)
+    batched = mem.reach_probs(x)
+    loop = torch.stack([torch.sigmoid(net.f(x[None], mem.feats[j][None]))[0] for j in range(mem.size)])
+    assert torch.allclose(batched, loop, atol=1e-6)

@@ -1,0 +1,77 @@
+import torch
+
+from agent.config import preset
+from agent.nets import PolicyCNN, ReachabilityNet, ResNet18, make_policy
+
+
+def test_resnet18_is_resnet18():
+    net = ResNet18(1.0)
+    assert net.out_dim == 512
+    assert sum(p.numel() for p in net.parameters()) == 11_176_512  # torchvision's resnet18 without its fc layer
+    assert net(torch.zeros(2, 3, 120, 160)).shape == (2, 512)
+
+
+def test_split_first_layer_equals_concatenated_mlp():
+    torch.manual_seed(0)
+    r = ReachabilityNet(0.125, 32)
+    gi, gj = torch.randn(5, r.feat_dim), torch.randn(5, r.feat_dim)
+    w = torch.cat([r.f_a.weight, r.f_b.weight], 1)  # f's first layer acting on [g_i; g_j]
+    h = torch.nn.functional.linear(torch.cat([gi, gj], 1), w, r.f_a.bias)
+    ref = r.f_rest(h).squeeze(-1)
+    assert torch.allclose(r.f(gi, gj), ref, atol=1e-6)
+
+
+def test_policy_cnn_shapes():
+    assert PolicyCNN(120, 160).out_dim == 128  # the paper's CNN reduces 160x120 to 128 x 1 x 1
+    assert PolicyCNN(64, 64).out_dim > 0 and PolicyCNN(32, 32).out_dim > 0
+
+
+def _episode(cfg, T=12, J=5, D=16, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    obs = torch.randint(0, 255, (1, T, cfg.env.height, cfg.env.width, 3), dtype=torch.uint8, generator=g)
+    mem = torch.randn(1, J, D, generator=g)
+    mem_step = torch.tensor([[0, 2, 5, 7, 11]])
+    t = torch.arange(T)[None]
+    return obs, t, mem, mem_step
+
+
+def test_memory_mask_batch_equals_step_by_step():
+    """One pass with the episode's final memory and a per-step mask equals re-running with M_{t-1} at each step."""
+    cfg = preset("tiny")
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=16).eval()
+    obs, t, mem, mem_step = _episode(cfg)
+    logits, value = pol(obs, t, mem, mem_step)
+    for s in range(obs.shape[1]):
+        keep = mem_step[0] < s
+        l1, v1 = pol(obs[:, s:s + 1], t[:, s:s + 1], mem[:, keep], mem_step[:, keep])
+        assert torch.allclose(l1[0, 0], logits[0, s], atol=1e-5)
+        assert torch.allclose(v1[0, 0], value[0, s], atol=1e-5)
+
+
+def test_future_entries_do_not_leak():
+    cfg = preset("tiny")
+    pol = make_policy("navigate", cfg, mem_dim=16).eval()
+    obs, t, mem, mem_step = _episode(cfg)
+    goal = obs.flip(1)
+    a, _ = pol(obs, t, mem, mem_step, goal)
+    mem2 = mem.clone()
+    mem2[0, 4] += 100.0  # inserted at step 11: only step 12+ may see it
+    b, _ = pol(obs, t, mem2, mem_step, goal)
+    assert torch.allclose(a, b)
+    mem2[0, 0] += 100.0  # inserted at step 0: steps 1.. see it
+    c, _ = pol(obs, t, mem2, mem_step, goal)
+    assert torch.allclose(a[0, 0], c[0, 0]) and not torch.allclose(a[0, 1:], c[0, 1:])
+
+
+def test_variants_and_gradients():
+    cfg = preset("tiny")
+    obs, t, mem, mem_step = _episode(cfg)
+    for kind in ("explore", "navigate", "explore_nomem", "navigate_ff"):
+        pol = make_policy(kind, cfg, mem_dim=16)
+        logits, value = pol(obs, t, mem, mem_step, obs if "nav" in kind else None)
+        assert logits.shape == (1, 12, 3) and value.shape == (1, 12)
+        (logits.sum() + value.sum()).backward()
+        assert pol.cnn.net[0].weight.grad.abs().sum() > 0
+        if hasattr(pol, "att"):
+            assert pol.att.mem_in.weight.grad.abs().sum() > 0  # the memory reaches the output

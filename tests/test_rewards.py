@@ -1,0 +1,56 @@
+import math
+
+import numpy as np
+import pytest
+
+from agent.rewards import (DenseNavTracker, curiosity_reward, dense_nav_rewards, ec_reward, oracle_coverage_reward,
+                           oracle_goal_reward, sparse_nav_reward)
+
+INF = math.inf
+
+
+def test_curiosity_discrete_bonus():
+    assert curiosity_reward(0.3, tau=0.5, alpha=2.0) == 2.0
+    assert curiosity_reward(0.5, tau=0.5, alpha=2.0) == 0.0  # strict: s must be below tau
+    assert curiosity_reward(0.0, tau=0.5, alpha=1.0) == 1.0  # empty memory: s = 0
+    assert curiosity_reward(0.1, tau=0.5, alpha=1.0, memory_full=True) == 0.0
+
+
+def test_ec_continuous_bonus():
+    assert ec_reward(0.25, alpha=2.0, beta=0.5) == pytest.approx(0.5)
+    assert ec_reward(0.75, alpha=1.0, beta=0.5) == pytest.approx(-0.25)
+
+
+def test_sparse_navigation():
+    assert sparse_nav_reward(0.9, tau=0.5, beta=3.0) == 3.0
+    assert sparse_nav_reward(0.5, tau=0.5, beta=3.0) == 0.0
+
+
+def _slow_reference(l):
+    """Eq. 7 read literally on finite sequences: r_t = max(0, min_{t'<t} l_t' - l_t)."""
+    return [0.0 if t == 0 else max(0.0, min(l[:t]) - l[t]) for t in range(len(l))]
+
+
+def test_dense_navigation_hand_worked():
+    l = [5, 4, 4, 6, 3, 5, 2]
+    assert list(dense_nav_rewards(l)) == [0, 1, 0, 0, 1, 0, 1]
+    assert dense_nav_rewards(l).sum() == l[0] - min(l)  # the initial graph distance when the goal is reached (0)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        seq = list(rng.integers(0, 10, 30).astype(float))
+        assert list(dense_nav_rewards(seq)) == _slow_reference(seq)
+
+
+def test_dense_navigation_unreachable_and_online():
+    l = [INF, INF, 5, INF, 3, 0]
+    r = dense_nav_rewards(l)
+    assert list(r) == [0, 0, 0, 0, 2, 3]
+    tr = DenseNavTracker()
+    assert [tr(x) for x in l] == list(r)
+    assert dense_nav_rewards([INF, INF]).sum() == 0
+
+
+def test_oracle_rewards():
+    assert oracle_coverage_reward(True) == 1.0 and oracle_coverage_reward(False) == 0.0
+    assert oracle_goal_reward(0.99) == 10.0 and oracle_goal_reward(1.0) == 0.0
+    assert oracle_goal_reward(INF) == 0.0
