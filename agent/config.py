@@ -118,8 +118,27 @@ class StageConfig:
     """Exploration steps that build the SMB and graph before each navigation phase (the paper: 1000)."""
     nav_steps: int = 1000
     """Steps of each navigation phase (the paper: 1000)."""
-    dense_reward: bool = True
-    """Ours-dense (sparse + dense) when true, Ours-sparse when false."""
+    explore_policy: str = "smb"
+    """smb: attention over the SMB (ours); nomem: policy on c_t only (EC baseline, no-memory ablation)."""
+    explore_reward: str = "curiosity"
+    """curiosity (ours, discrete), ec (continuous, Episodic Curiosity) or oracle_coverage (supervised topline)."""
+    navigate_policy: str = "smb"
+    """smb (ours) or ff (feed-forward goal-conditioned: the supervised baseline)."""
+    navigate_rewards: tuple[str, ...] = ("sparse_nav", "dense_nav")
+    """Reward sources summed in the navigation stage: Ours-dense (sparse_nav, dense_nav), Ours-sparse
+    (sparse_nav,) or the supervised baseline (oracle_goal,)."""
+
+
+@dataclass
+class RuntimeConfig:
+    envs_per_actor: int = 2
+    """Envs simulated by one actor process; their inference is batched."""
+    chunk_len: int = 100
+    """Steps per trajectory chunk on the wire."""
+    checkpoint_every: int = 10
+    """Learner checkpoints every this many PPO updates (and at each stage end)."""
+    send_queue: int = 64
+    """Chunks an actor buffers for sending before it drops the oldest (counted)."""
 
 
 @dataclass
@@ -131,6 +150,7 @@ class Config:
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
     stages: StageConfig = field(default_factory=StageConfig)
+    runtime: RuntimeConfig = field(default_factory=RuntimeConfig)
 
     def validate(self) -> "Config":
         errs = []
@@ -155,6 +175,19 @@ class Config:
             errs.append(f"ppo.minibatches must be in 1..episodes_per_batch, got {pp.minibatches}")
         if not 0 < pp.gamma <= 1 or not 0 <= pp.gae_lambda <= 1:
             errs.append("ppo.gamma must be in (0, 1] and ppo.gae_lambda in [0, 1]")
+        st = self.stages
+        if st.explore_policy not in ("smb", "nomem"):
+            errs.append(f"stages.explore_policy must be smb or nomem, got {st.explore_policy!r}")
+        if st.explore_reward not in ("curiosity", "ec", "oracle_coverage"):
+            errs.append(f"stages.explore_reward must be curiosity, ec or oracle_coverage, got {st.explore_reward!r}")
+        if st.navigate_policy not in ("smb", "ff"):
+            errs.append(f"stages.navigate_policy must be smb or ff, got {st.navigate_policy!r}")
+        bad = [r for r in st.navigate_rewards if r not in ("sparse_nav", "dense_nav", "oracle_goal")]
+        if bad or not st.navigate_rewards:
+            errs.append(f"stages.navigate_rewards must be drawn from sparse_nav, dense_nav, oracle_goal, got "
+                        f"{list(st.navigate_rewards)}")
+        if self.runtime.chunk_len < 1 or self.runtime.envs_per_actor < 1:
+            errs.append("runtime.chunk_len and runtime.envs_per_actor must be at least 1")
         if errs:
             raise ValueError("invalid config:\n  " + "\n  ".join(errs))
         return self
@@ -189,7 +222,7 @@ class Config:
 
 
 _SECTIONS = {"env": EnvConfig, "rnet": RNetConfig, "memory": MemoryConfig, "policy": PolicyConfig, "ppo": PPOConfig,
-             "stages": StageConfig}
+             "stages": StageConfig, "runtime": RuntimeConfig}
 
 
 def preset(name: str) -> Config:
@@ -217,6 +250,7 @@ def preset(name: str) -> Config:
             policy=PolicyConfig(d_model=16, heads=2, ffn=32, max_age=40),
             ppo=PPOConfig(episodes_per_batch=2, episode_len=40, minibatches=1, epochs=1, warmup_steps=2),
             stages=StageConfig(explore_updates=1, navigate_updates=1, nav_explore_steps=30, nav_steps=30),
+            runtime=RuntimeConfig(envs_per_actor=1, chunk_len=20, checkpoint_every=1),
         ).validate()
     raise ValueError(f"unknown preset {name!r}: choose paper, cpu or tiny")
 

@@ -107,6 +107,91 @@ def cmd_bench_agent(a) -> int:
     return 0
 
 
+def _cfg_args(p: argparse.ArgumentParser):
+    p.add_argument("--preset", default="cpu", choices=("paper", "cpu", "tiny"), help="config preset (default cpu)")
+    p.add_argument("--house", default="0", help="house seed or spec JSON path (default 0)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                   help="override one config field, e.g. --set stages.explore_updates=5 (repeatable)")
+
+
+def _config(a):
+    from agent.config import Config
+
+    cfg = _preset_cfg(a.preset)
+    d = cfg.to_dict()
+    for item in a.overrides:
+        path, sep, value = item.partition("=")
+        section, _, name = path.partition(".")
+        if not sep or section not in d or not isinstance(d[section], dict) or name not in d[section]:
+            raise SystemExit(f"--set {item!r}: expected SECTION.FIELD=VALUE with a known field")
+        try:
+            d[section][name] = json.loads(value)
+        except json.JSONDecodeError:
+            d[section][name] = value
+    try:
+        return Config.from_dict(d)
+    except (ValueError, TypeError) as e:
+        raise SystemExit(f"invalid configuration: {e}")
+
+
+def _cfg_argv(a) -> list[str]:
+    out = ["--preset", a.preset, "--house", str(a.house)]
+    for o in a.overrides:
+        out += ["--set", o]
+    return out
+
+
+def cmd_train(a) -> int:
+    import torch
+
+    from deploy.runtime import launch, run_debug
+
+    cfg = _config(a)
+    if a.mode == "debug":
+        torch.set_num_threads(a.threads)
+        core = run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
+                         progress=not a.no_progress)
+        print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
+        return 0
+    rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
+                progress=not a.no_progress)
+    print(json.dumps({"out": a.out, "learner_exit_code": rc}))
+    return rc
+
+
+def cmd_learner(a) -> int:
+    import torch
+
+    from deploy.runtime import run_learner
+
+    torch.set_num_threads(a.threads)
+    core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
+                       progress=not a.no_progress)
+    return 0 if core.stage == "done" else 3
+
+
+def cmd_actor(a) -> int:
+    from deploy.runtime import run_actor
+
+    run_actor(_config(a), a.house, a.run, a.id, a.connect, seed=a.seed)
+    return 0
+
+
+def cmd_router(a) -> int:
+    import time
+
+    from protocol.transport import ZenohSettings, ZenohTransport
+
+    t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen))
+    print(f"zenoh router listening on {a.listen}; Ctrl-C to stop", file=sys.stderr)
+    try:
+        while True:
+            time.sleep(1)
+    except KeyboardInterrupt:
+        t.close()
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="selfnav", description="Self-supervised visual navigation in generated "
                                  "PyBullet houses (Mezghani et al.): houses, training, evaluation, benchmarks.")
@@ -141,6 +226,43 @@ def build_parser() -> argparse.ArgumentParser:
     rv.add_argument("--threads", type=int, default=2)
     rv.set_defaults(fn=cmd_rnet_eval)
 
+    tr = sub.add_parser("train", help="train the three stages: a learner and N actors over Zenoh on this machine, "
+                        "or everything in one process (--mode debug)")
+    _cfg_args(tr)
+    tr.add_argument("--out", required=True, help="run folder (config, logs, checkpoints, metrics)")
+    tr.add_argument("--actors", type=int, default=2, help="actor processes (default 2)")
+    tr.add_argument("--mode", choices=("zenoh", "debug"), default="zenoh", help="zenoh (default) or debug")
+    tr.add_argument("--run", default="run", help="run name in the key expressions (default 'run')")
+    tr.add_argument("--endpoint", default=None, help="learner endpoint (default: a free port on 127.0.0.1)")
+    tr.add_argument("--resume", action="store_true", help="continue from the run folder's latest checkpoint")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--threads", type=int, default=2, help="torch threads in debug mode (default 2)")
+    tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tr.set_defaults(fn=cmd_train)
+
+    le = sub.add_parser("learner", help="the learner process (started by `selfnav train`, or by hand/compose)")
+    _cfg_args(le)
+    le.add_argument("--out", required=True)
+    le.add_argument("--run", default="run")
+    le.add_argument("--listen", default="tcp/127.0.0.1:7447", help="endpoint to listen on (default loopback:7447)")
+    le.add_argument("--resume", action="store_true")
+    le.add_argument("--seed", type=int, default=0)
+    le.add_argument("--threads", type=int, default=1)
+    le.add_argument("--no-progress", action="store_true")
+    le.set_defaults(fn=cmd_learner)
+
+    ac = sub.add_parser("actor", help="an actor process: simulates envs and streams trajectories to the learner")
+    _cfg_args(ac)
+    ac.add_argument("--run", default="run")
+    ac.add_argument("--id", default="a0", help="actor id (letters, digits, _ - .)")
+    ac.add_argument("--connect", default="tcp/127.0.0.1:7447", help="learner or router endpoint")
+    ac.add_argument("--seed", type=int, default=1)
+    ac.set_defaults(fn=cmd_actor)
+
+    ro = sub.add_parser("router", help="run a Zenoh router from Python (for a router topology)")
+    ro.add_argument("--listen", action="append", default=None, help="endpoint(s) (default tcp/127.0.0.1:7447)")
+    ro.set_defaults(fn=cmd_router)
+
     bench = sub.add_parser("bench", help="benchmarks that print ratios").add_subparsers(dest="sub", required=True,
                                                                                         metavar="TARGET")
     be = bench.add_parser("env", help="render vs step throughput at 160x120 and 64x64, and two-process speed-up")
@@ -158,6 +280,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if getattr(args, "cmd", None) == "router" and not args.listen:
+        args.listen = ["tcp/127.0.0.1:7447"]
     try:
         return args.fn(args) or 0
     except KeyboardInterrupt:

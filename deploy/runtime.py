@@ -1,0 +1,220 @@
+"""The runtimes: debug (one process, in-process transport), the learner and actor processes over Zenoh, and the
+local launcher behind `selfnav train` that starts them, restarts dead actors and stops everything on Ctrl-C."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+from agent.config import Config
+from deploy.wiring import ActorWorker, LearnerWorker
+from learner.checkpoint import atomic_write_text
+from protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
+
+
+def free_endpoint(host: str = "127.0.0.1") -> str:
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return f"tcp/{host}:{s.getsockname()[1]}"
+
+
+def prepare_run_folder(out: str, cfg: Config, house, resume: bool) -> None:
+    os.makedirs(out, exist_ok=True)
+    cfg_path = os.path.join(out, "config.json")
+    if resume and os.path.exists(cfg_path):
+        with open(cfg_path) as f:
+            saved = Config.from_dict(json.load(f))
+        if saved != cfg:
+            raise ValueError(f"--resume: the config differs from the one saved in {cfg_path}")
+    atomic_write_text(cfg_path, cfg.to_json())
+    atomic_write_text(os.path.join(out, "house.json"), json.dumps({"house": house}))
+
+
+def make_log(out: str, quiet: bool = False):
+    path = os.path.join(out, "log.txt")
+
+    def log(text: str):
+        line = f"{time.strftime('%H:%M:%S')} {text}"
+        with open(path, "a") as f:
+            f.write(line + "\n")
+        if not quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    return log
+
+
+class Progress:
+    """A one-line progress display: stage, updates, env steps, steps/s, latest rewards and coverage."""
+
+    def __init__(self, cfg: Config, enabled: bool = True):
+        from tqdm import tqdm
+
+        self.cfg = cfg
+        total = 1 + cfg.stages.explore_updates + cfg.stages.navigate_updates
+        self.bar = tqdm(total=total, desc="rnet", unit="update", disable=not enabled, dynamic_ncols=True,
+                        mininterval=1.0)
+        self.seen = 0
+
+    def __call__(self, worker: LearnerWorker):
+        core = worker.core
+        done = (core.versions["rnet"] >= 0) + core.counters["updates_explore"] + core.counters["updates_navigate"]
+        if done > self.seen:
+            self.bar.update(done - self.seen)
+            self.seen = done
+        if self.bar.desc != core.stage:
+            self.bar.set_description(core.stage)
+        post = {"steps": core.counters["env_steps"], "actors": len(worker.actors)}
+        if core.history:
+            last = core.history[-1]
+            for k, short in (("charts/SPS", "sps"), ("episode/coverage_m2", "cov"), ("reward/curiosity", "r_cur"),
+                             ("reward/sparse_nav", "r_nav")):
+                if k in last:
+                    post[short] = round(last[k], 2)
+        if post != getattr(self, "_post", None):
+            self._post = post
+            self.bar.set_postfix(post, refresh=False)
+
+    def close(self):
+        self.bar.close()
+
+
+def _learner_core(cfg, out, run, seed, resume, log):
+    from learner.core import LearnerCore
+
+    core = LearnerCore(cfg, run, out, seed=seed, log=log)
+    ck = os.path.join(out, "checkpoints", "latest.pt")
+    if resume and os.path.exists(ck):
+        core.load_checkpoint(ck)
+        log(f"resumed from {ck}: stage {core.stage}, versions {core.versions}, env steps "
+            f"{core.counters['env_steps']}")
+    return core
+
+
+def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
+              run: str = "debug", progress: bool = True, quiet: bool = False):
+    """Every component in this process, wired through the in-process transport."""
+    from actors.core import ActorCore
+
+    prepare_run_folder(out, cfg, house, resume)
+    log = make_log(out, quiet)
+    bus = InProcBus()
+    core = _learner_core(cfg, out, run, seed, resume, log)
+    bar = Progress(cfg, progress)
+    learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
+    actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i),
+                          threaded_send=False, log=log) for i in range(n_actors)]
+    learner._publish(core.current_weights() + [core.control()])
+    try:
+        while core.stage != "done":
+            for a in actors:
+                a.tick()
+            learner.poll()
+    finally:
+        bar.close()
+    for a in actors:
+        a.tick()  # they receive the stop
+    core.save_checkpoint(tag="final")
+    log(f"done: {core.counters['env_steps']} env steps")
+    return core
+
+
+def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int = 0, resume: bool = False,
+                progress: bool = True, settings: ZenohSettings | None = None):
+    prepare_run_folder(out, cfg, house, resume)
+    log = make_log(out)
+    settings = settings or ZenohSettings(listen=[listen])
+    transport = ZenohTransport(settings)
+    core = _learner_core(cfg, out, run, seed, resume, log)
+    bar = Progress(cfg, progress)
+    log(f"learner listening on {settings.listen or settings.connect}, run {run!r}")
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    worker = LearnerWorker(transport, core, log=log, progress=bar)
+    try:
+        worker.run(stop)
+    except KeyboardInterrupt:
+        stop.set()
+    finally:
+        bar.close()
+        core.save_checkpoint(tag="final" if core.stage == "done" else None)
+        for _ in range(3):  # tell the actors
+            worker._publish([core.control()])
+            time.sleep(0.05)
+        transport.close()
+    return core
+
+
+def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: int = 0,
+              settings: ZenohSettings | None = None):
+    from actors.core import ActorCore
+
+    import torch
+
+    torch.set_num_threads(1)
+    settings = settings or ZenohSettings(connect=[connect])
+    transport = ZenohTransport(settings)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed))
+    try:
+        worker.run(stop)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        worker.close()
+        transport.close()
+
+
+def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
+           resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True) -> int:
+    """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
+    Ctrl-C. cfg_args are the shared --preset/--house/... arguments. Returns the learner's exit code."""
+    endpoint = endpoint or free_endpoint()
+    os.makedirs(out, exist_ok=True)
+    log = log or make_log(out)
+    py = [sys.executable, "-m", "deploy.cli"]
+    lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint] + (["--resume"] if resume
+                                                                                            else []) \
+        + ([] if progress else ["--no-progress"])
+    learner = subprocess.Popen(lcmd)
+    actors: dict[str, subprocess.Popen] = {}
+    restarts = 0
+
+    def start_actor(i: int):
+        aid = f"a{i}"
+        actors[aid] = subprocess.Popen(py + ["actor", *cfg_args, "--run", run, "--id", aid, "--connect", endpoint,
+                                             "--seed", str(1000 + 17 * i + restarts)],
+                                       stdout=subprocess.DEVNULL)
+
+    for i in range(n_actors):
+        start_actor(i)
+    log(f"launched learner (pid {learner.pid}) and {n_actors} actors on {endpoint}")
+    try:
+        while learner.poll() is None:
+            for aid, proc in list(actors.items()):
+                rc = proc.poll()
+                if rc is not None and rc != 0 and restarts < max_restarts:
+                    restarts += 1
+                    log(f"actor {aid} exited with {rc}: restarting ({restarts}/{max_restarts})")
+                    start_actor(int(aid[1:]))
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        log("Ctrl-C: stopping learner and actors")
+        learner.send_signal(signal.SIGTERM)
+    finally:
+        for proc in actors.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+        deadline = time.time() + 20
+        for proc in [learner, *actors.values()]:
+            try:
+                proc.wait(timeout=max(0.1, deadline - time.time()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+    return learner.returncode

@@ -1,0 +1,225 @@
+"""All the wiring in one place: which worker subscribes to what and publishes where (see protocol.keys.WIRING).
+
+The same two workers run in both runtimes: over Zenoh (one process each) or over the in-process transport (debug
+mode, everything in one process). Only the transport differs.
+"""
+
+from __future__ import annotations
+
+import queue
+import sys
+import threading
+import time
+from collections import deque
+
+from protocol import keys
+from protocol.codec import ProtocolError, decode, encode
+
+
+class RateLimitedLog:
+    """Counts every event and prints at most one line per `period` seconds per kind."""
+
+    def __init__(self, log, period: float = 5.0):
+        self.log, self.period = log, period
+        self.counts: dict[str, int] = {}
+        self._last: dict[str, float] = {}
+
+    def __call__(self, kind: str, text: str):
+        self.counts[kind] = self.counts.get(kind, 0) + 1
+        now = time.monotonic()
+        if now - self._last.get(kind, -1e9) >= self.period:
+            self._last[kind] = now
+            self.log(f"{text} ({self.counts[kind]} so far)")
+
+
+def _stderr(text):
+    print(text, file=sys.stderr, flush=True)
+
+
+class _Inbox:
+    """Decodes on arrival (the transport's thread); invalid messages are dropped, counted and logged."""
+
+    def __init__(self, drops: RateLimitedLog):
+        self.q: queue.Queue = queue.Queue()
+        self.drops = drops
+
+    def __call__(self, key: str, payload: bytes):
+        try:
+            self.q.put((key, decode(payload)))
+        except ProtocolError as e:
+            self.drops("invalid", f"dropped an invalid message on {key}: {e}")
+
+    def drain(self, timeout: float = 0.0):
+        out = []
+        try:
+            out.append(self.q.get(timeout=timeout) if timeout else self.q.get_nowait())
+            while True:
+                out.append(self.q.get_nowait())
+        except queue.Empty:
+            pass
+        return out
+
+
+class _Sender:
+    """Sends from its own thread so a slow link never stalls the simulation; when `capacity` chunks wait, the
+    oldest is dropped (counted, logged)."""
+
+    def __init__(self, transport, capacity: int, drops: RateLimitedLog, threaded: bool):
+        self.t, self.capacity, self.drops, self.threaded = transport, capacity, drops, threaded
+        self.q: deque = deque()
+        self.cv = threading.Condition()
+        self.dropped = 0
+        self._stop = False
+        if threaded:
+            self.thread = threading.Thread(target=self._loop, daemon=True)
+            self.thread.start()
+
+    def send(self, key: str, payload: bytes):
+        if not self.threaded:
+            self.t.put(key, payload)
+            return
+        with self.cv:
+            if len(self.q) >= self.capacity:
+                self.q.popleft()
+                self.dropped += 1
+                self.drops("send_queue_full", "send queue full: dropped the oldest chunk")
+            self.q.append((key, payload))
+            self.cv.notify()
+
+    def depth(self) -> int:
+        return len(self.q)
+
+    def _loop(self):
+        while True:
+            with self.cv:
+                while not self.q and not self._stop:
+                    self.cv.wait(0.5)
+                if self._stop and not self.q:
+                    return
+                key, payload = self.q.popleft()
+            try:
+                self.t.put(key, payload)
+            except Exception as e:  # a closed session at shutdown
+                self.drops("send_error", f"send failed: {e}")
+
+    def close(self, timeout: float = 5.0):
+        if self.threaded:
+            deadline = time.monotonic() + timeout
+            while self.q and time.monotonic() < deadline:
+                time.sleep(0.01)
+            with self.cv:
+                self._stop = True
+                self.cv.notify()
+            self.thread.join(timeout=1.0)
+
+
+class ActorWorker:
+    """Subscribes to weights and control; publishes walk/traj chunks, heartbeats; holds a liveliness token."""
+
+    def __init__(self, transport, core, threaded_send: bool = True, log=_stderr, heartbeat_s: float = 2.0):
+        self.t, self.core, self.log = transport, core, log
+        self.drops = RateLimitedLog(log)
+        self.inbox = _Inbox(self.drops)
+        self.sender = _Sender(transport, core.cfg.runtime.send_queue, self.drops, threaded_send)
+        self.heartbeat_s = heartbeat_s
+        self._last_beat, self._beat_steps = time.monotonic(), 0
+        run, me = core.run, core.id
+        transport.subscribe(keys.all_of(run, "weights"), self.inbox)
+        transport.subscribe(keys.control(run), self.inbox)
+        transport.declare_alive(keys.alive(run, "actor", me))
+
+    def tick(self, wait: float = 0.0) -> int:
+        """Apply what arrived, run one chunk, send it. Returns the messages sent."""
+        for _, msg in self.inbox.drain(0.0 if self.core.ready() else wait):
+            try:
+                self.core.apply(msg)
+            except ValueError as e:
+                self.drops("bad_weights", f"ignored weights that do not fit: {e}")
+        msgs = self.core.collect()
+        for m in msgs:
+            key = keys.walk(self.core.run, self.core.id) if m.type == "walk" else keys.traj(self.core.run, self.core.id)
+            self.sender.send(key, encode(m))
+        self._heartbeat()
+        return len(msgs)
+
+    def _heartbeat(self):
+        now = time.monotonic()
+        if now - self._last_beat < self.heartbeat_s:
+            return
+        sps = (self.core.steps_done - self._beat_steps) / (now - self._last_beat)
+        self._last_beat, self._beat_steps = now, self.core.steps_done
+        from protocol.codec import Message
+
+        values = {"steps_per_s": round(sps, 2), "queue_depth": self.sender.depth(), "dropped": self.sender.dropped,
+                  "steps": self.core.steps_done, "stage": self.core.stage, "invalid": self.drops.counts.get("invalid", 0)}
+        self.sender.send(keys.stats(self.core.run, "actor", self.core.id),
+                         encode(Message("stats", {"run": self.core.run, "role": "actor", "id": self.core.id,
+                                                  "values": values})))
+
+    def stopped(self) -> bool:
+        return self.core.stage == "done"
+
+    def run(self, stop: threading.Event | None = None):
+        while not self.stopped() and not (stop and stop.is_set()):
+            self.tick(wait=0.2)
+
+    def close(self):
+        self.sender.close()
+
+
+class LearnerWorker:
+    """Subscribes to walk/traj chunks, stats and liveliness; publishes weights and control."""
+
+    def __init__(self, transport, core, log=_stderr, control_every_s: float = 1.0, progress=None):
+        self.t, self.core, self.log = transport, core, log
+        self.drops = RateLimitedLog(log)
+        self.inbox = _Inbox(self.drops)
+        self.stats_inbox = _Inbox(self.drops)
+        self.actors: dict[str, dict] = {}
+        self.joined: queue.Queue = queue.Queue()
+        self.control_every_s = control_every_s
+        self._last_control = 0.0
+        self.progress = progress
+        run = core.run
+        transport.subscribe(keys.all_of(run, "walk"), self.inbox)
+        transport.subscribe(keys.all_of(run, "traj"), self.inbox)
+        transport.subscribe(keys.all_of(run, "stats"), self.stats_inbox)
+        transport.watch_alive(keys.all_of(run, "alive"), self._on_alive)
+        transport.declare_alive(keys.alive(run, "learner", "0"))
+
+    def _on_alive(self, key: str, joined: bool):
+        who = key.rsplit("/alive/", 1)[-1]
+        if who.startswith("actor/"):
+            self.joined.put((who, joined))
+
+    def _publish(self, msgs):
+        for m in msgs:
+            if m.type == "weights":
+                self.t.put(keys.weights(self.core.run, m.meta["model"]), encode(m))
+            elif m.type == "control":
+                self.t.put(keys.control(self.core.run), encode(m))
+
+    def poll(self, wait: float = 0.0) -> None:
+        while not self.joined.empty():
+            who, up = self.joined.get()
+            self.log(f"{who} {'joined' if up else 'left'}")
+            if up:  # a newcomer needs the current weights and stage
+                self._publish(self.core.current_weights() + [self.core.control()])
+        for _, msg in self.stats_inbox.drain():
+            self.actors[msg.meta["id"]] = msg.meta["values"]
+        for _, msg in self.inbox.drain(wait):
+            self.core.handle(msg)
+        out = self.core.step()
+        self._publish(out)
+        now = time.monotonic()
+        if now - self._last_control >= self.control_every_s:
+            self._last_control = now
+            self._publish([self.core.control()])
+        if self.progress is not None:
+            self.progress(self)
+
+    def run(self, stop: threading.Event | None = None):
+        self._publish(self.core.current_weights() + [self.core.control()])
+        while self.core.stage != "done" and not (stop and stop.is_set()):
+            self.poll(wait=0.05)
+        self._publish([self.core.control()])

@@ -1,0 +1,280 @@
+"""The learner core: takes validated messages, assembles stage-1 walks and PPO batches of whole episodes, masks
+stale steps, trains, and returns the messages to broadcast (weights, control). No transport here.
+
+Stages: rnet (collect `n_walks` random walks, train R) -> explore (PPO on the exploration policy) -> navigate (PPO
+on the navigation policy, its CNN starting from the exploration CNN) -> done.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections import defaultdict
+
+import numpy as np
+import torch
+
+from agent.config import Config
+from agent.models import build_models, to_arrays
+from learner.checkpoint import atomic_save
+from learner.ppo import make_optimizer, ppo_update
+from learner.rnet import sample_pairs, train_rnet
+from protocol.codec import Message, weights_checksum
+from protocol.schema import REWARD_SOURCES
+
+SRC = {name: i for i, name in enumerate(REWARD_SOURCES)}
+
+
+class LearnerCore:
+    def __init__(self, cfg: Config, run: str, out: str, seed: int = 0, log=print):
+        self.cfg, self.run, self.out, self.log = cfg, run, out, log
+        self.seed = seed
+        torch.manual_seed(seed)
+        self.rng = np.random.default_rng(seed)
+        self.models = build_models(cfg)
+        self.opt = {}
+        for name in ("explore", "navigate"):
+            self.opt[name] = make_optimizer(self.models[name].parameters(), cfg.ppo)
+        self.stage = "rnet"
+        self.paused = False
+        self.versions = {"rnet": -1, "explore": -1, "navigate": -1}
+        self.counters = defaultdict(int)
+        self.walk_parts: dict[tuple, list] = {}
+        self.walks: list[np.ndarray] = []
+        self.partial: dict[tuple, list[Message]] = {}
+        self.episodes: list[dict] = []
+        self.history: list[dict] = []
+        self._t_stage = time.time()
+        self._steps_at_update = 0
+        self._t_update = time.time()
+        os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
+
+    # --- messages in ----------------------------------------------------------------------------------------------
+    def handle(self, msg: Message) -> None:
+        if msg.type == "walk":
+            self._on_walk(msg)
+        elif msg.type == "traj":
+            self._on_traj(msg)
+
+    def _on_walk(self, msg: Message):
+        if self.stage != "rnet" or len(self.walks) >= self.cfg.rnet.n_walks:
+            self.counters["walk_chunks_ignored"] += 1
+            return
+        key = (msg.meta["actor"], msg.meta["walk"])
+        parts = self.walk_parts.setdefault(key, [])
+        if msg.meta["chunk"] != len(parts):
+            self.counters["walks_incomplete"] += 1  # a chunk went missing: drop the walk, it would mislabel pairs
+            del self.walk_parts[key]
+            return
+        parts.append(np.array(msg.arrays["obs"]))
+        self.counters["env_steps"] += len(msg.arrays["obs"])
+        if msg.meta["last"]:
+            self.walks.append(np.concatenate(self.walk_parts.pop(key)))
+
+    def _on_traj(self, msg: Message):
+        m = msg.meta
+        if m["stage"] != self.stage:
+            self.counters["chunks_wrong_stage"] += 1
+            return
+        key = (m["actor"], m["episode"])
+        parts = self.partial.setdefault(key, [])
+        if m["chunk"] != len(parts):
+            self.counters["episodes_incomplete"] += 1
+            del self.partial[key]
+            return
+        parts.append(msg)
+        self.counters["env_steps"] += len(msg.arrays["actions"])
+        if m["last"]:
+            self.episodes.append(self._assemble(self.partial.pop(key)))
+
+    def _assemble(self, chunks: list[Message]) -> dict:
+        """One episode from its chunks; each step keeps the policy version that produced it."""
+        cat = lambda k: np.concatenate([np.asarray(c.arrays[k]) for c in chunks])  # noqa: E731
+        last = chunks[-1]
+        ep = {k: cat(k) for k in ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id")}
+        ep["version"] = np.concatenate([np.full(len(c.arrays["actions"]), c.meta["policy_version"]) for c in chunks])
+        ep["mem"] = np.array(last.arrays.get("mem", np.zeros((0, self.models["rnet"].feat_dim), np.float32)))
+        ep["mem_step"] = np.array(last.arrays.get("mem_step", np.zeros(0, np.int64)))
+        if "goal_images" in last.arrays:
+            ep["goal_images"] = np.array(last.arrays["goal_images"])
+        ep["stats"] = last.meta["episode_stats"]
+        return ep
+
+    # --- work -----------------------------------------------------------------------------------------------------
+    def step(self) -> list[Message]:
+        """Advance the stage if its data is in; returns the messages to broadcast."""
+        if self.stage == "rnet":
+            if len(self.walks) < self.cfg.rnet.n_walks:
+                return []
+            if not self.paused:
+                self.paused = True
+                return [self.control()]  # actors stop walking while R trains
+            self._train_rnet()
+            self.paused = False
+            self.versions["explore"] = 0
+            self._set_stage("explore")
+            return [self.weights("rnet"), self.weights("explore"), self.control()]
+        if self.stage in ("explore", "navigate"):
+            if len(self.episodes) < self.cfg.ppo.episodes_per_batch:
+                return []
+            return self._ppo_step()
+        return []
+
+    def _train_rnet(self):
+        r = self.cfg.rnet
+        frames, pairs, off = np.concatenate(self.walks), [], 0
+        for w in self.walks:
+            p = sample_pairs(len(w), r.pairs_per_walk, r.k, r.gamma, self.rng)
+            p[:, :2] += off
+            pairs.append(p)
+            off += len(w)
+        self.log(f"stage rnet: training R on {len(frames)} frames, {sum(map(len, pairs))} pairs")
+        hist = train_rnet(self.models["rnet"], frames, np.concatenate(pairs), r, self.rng)
+        self.models["rnet"].eval()
+        self.versions["rnet"] = 0
+        self.walks = []
+        row = {"stage": "rnet", "update": 0, "env_steps": self.counters["env_steps"], **{f"rnet/{k}": v for k, v in
+                                                                                          hist[-1].items()}}
+        self._record(row)
+
+    def _ppo_step(self) -> list[Message]:
+        name = self.stage
+        E = self.cfg.ppo.episodes_per_batch
+        eps, self.episodes = self.episodes[:E], self.episodes[E:]
+        batch, stale = self.make_batch(eps, self.versions[name])
+        self.counters["stale_steps"] += stale
+        opt, sched = self.opt[name]
+        stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo)
+        self.versions[name] += 1
+        self.counters[f"updates_{name}"] += 1
+        now = time.time()
+        steps = self.counters["env_steps"]
+        row = {"stage": name, "update": self.counters[f"updates_{name}"], "version": self.versions[name],
+               "env_steps": steps, "charts/SPS": (steps - self._steps_at_update) / max(now - self._t_update, 1e-6),
+               "stale_steps": stale, **stats}
+        self._steps_at_update, self._t_update = steps, now
+        for k in ("coverage_m2", "memory_size", "goals_reached", "oracle_goals_reached", "goals_set"):
+            vals = [e["stats"].get(k) for e in eps if k in e["stats"]]
+            if vals:
+                row[f"episode/{k}"] = float(np.mean(vals))
+        for src in REWARD_SOURCES:
+            row[f"reward/{src}"] = float(np.mean([e["stats"].get("reward_" + src, 0.0) for e in eps]))
+        self._record(row)
+        out = [self.weights(name)]
+        target = self.cfg.stages.explore_updates if name == "explore" else self.cfg.stages.navigate_updates
+        if self.counters[f"updates_{name}"] % self.cfg.runtime.checkpoint_every == 0:
+            self.save_checkpoint()
+        if self.counters[f"updates_{name}"] >= target:
+            if name == "explore":
+                nav, exp = self.models["navigate"], self.models["explore"]
+                nav.cnn.load_state_dict(exp.cnn.state_dict())  # the CNN is shared between the two stages
+                self.versions["navigate"] = 0
+                self._set_stage("navigate")
+                out += [self.weights("navigate")]
+            else:
+                self._set_stage("done")
+            out.append(self.control())
+        return out
+
+    def reward_weights(self, stage: str) -> np.ndarray:
+        w = np.zeros(len(REWARD_SOURCES), np.float32)
+        st = self.cfg.stages
+        for src in ([st.explore_reward] if stage == "explore" else list(st.navigate_rewards)):
+            w[SRC[src]] = 1.0
+        return w
+
+    def make_batch(self, eps: list[dict], version: int) -> tuple[dict, int]:
+        """Whole episodes -> padded tensors (layout in learner.ppo). Steps from policies older than
+        version - max_policy_lag, and padding, get valid = False. Returns (batch, number of stale steps)."""
+        E, T = len(eps), max(len(e["actions"]) for e in eps)
+        J = max(1, max(len(e["mem_step"]) for e in eps))
+        w = self.reward_weights(self.stage)
+        e0 = eps[0]
+        b = {"obs": torch.zeros((E, T, *e0["obs"].shape[1:]), dtype=torch.uint8),
+             "actions": torch.zeros(E, T, dtype=torch.long), "logp": torch.zeros(E, T), "values": torch.zeros(E, T),
+             "rewards": torch.zeros(E, T), "dones": torch.ones(E, T, dtype=torch.bool),
+             "valid": torch.zeros(E, T, dtype=torch.bool), "t": torch.zeros(E, T, dtype=torch.long),
+             "last_value": torch.zeros(E), "mem": torch.zeros(E, J, e0["mem"].shape[1] if e0["mem"].ndim == 2 else 1),
+             "mem_step": torch.full((E, J), -1, dtype=torch.long)}
+        nav = "goal_images" in e0
+        if nav:
+            G = max(len(e["goal_images"]) for e in eps)
+            b["goal_images"] = torch.zeros((E, G, *e0["goal_images"].shape[1:]), dtype=torch.uint8)
+            b["goal_id"] = torch.zeros(E, T, dtype=torch.long)
+        stale = 0
+        for i, e in enumerate(eps):
+            n, j = len(e["actions"]), len(e["mem_step"])
+            b["obs"][i, :n] = torch.from_numpy(e["obs"])
+            b["actions"][i, :n] = torch.from_numpy(e["actions"])
+            b["logp"][i, :n] = torch.from_numpy(e["logp"])
+            b["values"][i, :n] = torch.from_numpy(e["values"])
+            b["rewards"][i, :n] = torch.from_numpy(e["rewards"] @ w)
+            b["dones"][i, :n] = torch.from_numpy(e["dones"])
+            fresh = e["version"] >= version - self.cfg.ppo.max_policy_lag
+            stale += int((~fresh).sum())
+            b["valid"][i, :n] = torch.from_numpy(fresh)
+            b["t"][i, :n] = torch.from_numpy(e["t"])
+            if j:
+                b["mem"][i, :j] = torch.from_numpy(e["mem"])
+                b["mem_step"][i, :j] = torch.from_numpy(e["mem_step"])
+            if nav:
+                g = len(e["goal_images"])
+                b["goal_images"][i, :g] = torch.from_numpy(e["goal_images"])
+                b["goal_id"][i, :n] = torch.from_numpy(np.maximum(e["goal_id"], 0))
+        return b, stale
+
+    # --- messages out ---------------------------------------------------------------------------------------------
+    def weights(self, name: str) -> Message:
+        arrays = to_arrays(self.models[name])
+        return Message("weights", {"run": self.run, "model": name, "version": self.versions[name],
+                                   "checksum": weights_checksum(arrays)}, arrays)
+
+    def control(self) -> Message:
+        self.counters["control_seq"] += 1
+        cmd = "stop" if self.stage == "done" else ("pause" if self.paused else "run")
+        return Message("control", {"run": self.run, "stage": self.stage, "command": cmd,
+                                   "seq": self.counters["control_seq"], "versions": dict(self.versions)})
+
+    def current_weights(self) -> list[Message]:
+        return [self.weights(n) for n, v in self.versions.items() if v >= 0]
+
+    # --- bookkeeping ----------------------------------------------------------------------------------------------
+    def _set_stage(self, stage: str):
+        self.log(f"stage {self.stage} -> {stage} after {time.time() - self._t_stage:.0f} s")
+        self.stage = stage
+        self._t_stage = time.time()
+        self.episodes, self.partial = [], {}
+        self.save_checkpoint(tag=f"stage_{stage}")
+
+    def _record(self, row: dict):
+        row = {"time": time.time(), **row}
+        self.history.append(row)
+        with open(os.path.join(self.out, "metrics.jsonl"), "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+    def state_dict(self) -> dict:
+        return {"stage": self.stage, "versions": dict(self.versions), "counters": dict(self.counters),
+                "models": {k: m.state_dict() for k, m in self.models.items()},
+                "optim": {k: (o.state_dict(), s.state_dict()) for k, (o, s) in self.opt.items()},
+                "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "config": self.cfg.to_dict()}
+
+    def save_checkpoint(self, tag: str | None = None):
+        sd = self.state_dict()
+        atomic_save(sd, os.path.join(self.out, "checkpoints", "latest.pt"))
+        if tag:
+            atomic_save(sd, os.path.join(self.out, "checkpoints", f"{tag}.pt"))
+
+    def load_checkpoint(self, path: str):
+        ck = torch.load(path, weights_only=False)
+        self.stage, self.versions = ck["stage"], dict(ck["versions"])
+        self.counters = defaultdict(int, ck["counters"])
+        for k, m in self.models.items():
+            m.load_state_dict(ck["models"][k])
+        for k, (o, s) in self.opt.items():
+            o.load_state_dict(ck["optim"][k][0])
+            s.load_state_dict(ck["optim"][k][1])
+        self.rng.bit_generator.state = ck["rng"]
+        torch.set_rng_state(ck["torch_rng"])
+        self.paused = False
+        self.walks, self.walk_parts, self.partial, self.episodes = [], {}, {}, []

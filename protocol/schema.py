@@ -1,0 +1,70 @@
+"""Message schemas, version 1: every field with its type, every array with its dtype and shape.
+
+Shapes use symbols: every array of one message that names the same symbol must agree on its size (T steps, H x W
+images, J memory entries of D features, G goal images, S reward sources). `None` in a shape means any size.
+"""
+
+from __future__ import annotations
+
+SCHEMA_VERSION = 1
+
+REWARD_SOURCES = ("curiosity", "ec", "sparse_nav", "dense_nav", "oracle_coverage", "oracle_goal")
+"""Every reward the actors compute, by source. Intrinsic ones first; `oracle_` ones use ground truth and are only
+for the supervised baselines."""
+
+# name -> (dtype, shape, required)
+TRAJ_ARRAYS = {
+    "obs": ("uint8", ("T", "H", "W", 3), True),
+    "actions": ("int64", ("T",), True),
+    "logp": ("float32", ("T",), True),
+    "values": ("float32", ("T",), True),
+    "rewards": ("float32", ("T", "S"), True),
+    "dones": ("bool", ("T",), True),
+    "t": ("int64", ("T",), True),
+    "goal_id": ("int64", ("T",), False),
+    "pose": ("float64", ("T", 4), True),  # ground truth x, y, z, yaw: metrics and dashboards only
+    # on the last chunk of an episode only:
+    "mem": ("float32", ("J", "D"), False),
+    "mem_step": ("int64", ("J",), False),
+    "goal_images": ("uint8", ("G", "H", "W", 3), False),
+    "last_value": ("float32", (), False),
+}
+
+WALK_ARRAYS = {
+    "obs": ("uint8", ("T", "H", "W", 3), True),
+    "t": ("int64", ("T",), True),
+    "pose": ("float64", ("T", 4), True),
+}
+
+SCHEMAS = {
+    "traj": {
+        "meta": {"run": str, "actor": str, "episode": int, "chunk": int, "last": bool, "stage": str,
+                 "policy_version": int, "sources": list, "episode_stats": dict},
+        "arrays": TRAJ_ARRAYS,
+        "open_arrays": False,
+    },
+    "walk": {
+        "meta": {"run": str, "actor": str, "walk": int, "chunk": int, "last": bool},
+        "arrays": WALK_ARRAYS,
+        "open_arrays": False,
+    },
+    "weights": {
+        "meta": {"run": str, "model": str, "version": int, "checksum": str},
+        "arrays": {},
+        "open_arrays": True,  # one array per tensor, any float32/int64 shape
+    },
+    "control": {
+        "meta": {"run": str, "stage": str, "command": str, "seq": int, "versions": dict},
+        "arrays": {},
+        "open_arrays": False,
+    },
+    "stats": {
+        "meta": {"run": str, "role": str, "id": str, "values": dict},
+        "arrays": {},
+        "open_arrays": False,
+    },
+}
+
+OPEN_DTYPES = ("float32", "int64")
+COMMANDS = ("run", "pause", "stop")
+STAGES = ("rnet", "explore", "navigate", "done")
