@@ -226,7 +226,7 @@ _SECTIONS = {"env": EnvConfig, "rnet": RNetConfig, "memory": MemoryConfig, "poli
 
 
 def preset(name: str) -> Config:
-    """The named preset: paper, cpu or tiny."""
+    """The named preset: paper, cpu, quick (the demo: minutes) or tiny (seconds, tests)."""
     if name == "paper":
         return Config(preset="paper").validate()
     if name == "cpu":
@@ -239,6 +239,18 @@ def preset(name: str) -> Config:
             policy=PolicyConfig(max_age=300),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2),
             stages=StageConfig(explore_updates=40, navigate_updates=40, nav_explore_steps=300, nav_steps=300),
+        ).validate()
+    if name == "quick":
+        return Config(
+            preset="quick",
+            env=EnvConfig(width=64, height=64, n_rooms=4),
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=2, walk_len=2000, pairs_per_walk=10_000, epochs=2,
+                            lr=0.05),
+            memory=MemoryConfig(capacity=200),
+            policy=PolicyConfig(max_age=200),
+            ppo=PPOConfig(episodes_per_batch=4, episode_len=150, minibatches=2, warmup_steps=20),
+            stages=StageConfig(explore_updates=6, navigate_updates=6, nav_explore_steps=150, nav_steps=150),
+            runtime=RuntimeConfig(envs_per_actor=2, chunk_len=50, checkpoint_every=3),
         ).validate()
     if name == "tiny":
         return Config(
@@ -255,4 +267,4 @@ def preset(name: str) -> Config:
     raise ValueError(f"unknown preset {name!r}: choose paper, cpu or tiny")
 
 
-PRESETS = ("paper", "cpu", "tiny")
+PRESETS = ("paper", "cpu", "quick", "tiny")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+PRESETS = ("paper", "cpu", "quick", "tiny")
+
 import argparse
 import json
 import os
@@ -75,7 +77,7 @@ def cmd_rnet_train(a) -> int:
     from learner.rnet_job import train_job
 
     torch.set_num_threads(a.threads)
-    cfg = _preset_cfg(a.preset)
+    cfg = _config(a)
     res = train_job(a.house, cfg, a.out, seed=a.seed, resume=a.resume)
     last = res["history"][-1] if res["history"] else {}
     print(json.dumps({"out": res["out"], "frames": res["frames"], "pairs": res["pairs"], "last_epoch": last}))
@@ -108,7 +110,7 @@ def cmd_bench_agent(a) -> int:
 
 
 def _cfg_args(p: argparse.ArgumentParser):
-    p.add_argument("--preset", default="cpu", choices=("paper", "cpu", "tiny"), help="config preset (default cpu)")
+    p.add_argument("--preset", default="cpu", choices=PRESETS, help="config preset (default cpu)")
     p.add_argument("--house", default="0", help="house seed or spec JSON path (default 0)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                    help="override one config field, e.g. --set stages.explore_updates=5 (repeatable)")
@@ -212,8 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                                                            required=True,
                                                                                            metavar="ACTION")
     rt = rnet.add_parser("train", help="collect random walks in one house and train R on their frame pairs")
-    rt.add_argument("--house", default="0", help="house seed or spec JSON path (default 0)")
-    rt.add_argument("--preset", default="cpu", choices=("paper", "cpu", "tiny"), help="config preset (default cpu)")
+    _cfg_args(rt)
     rt.add_argument("--out", required=True, help="run folder (config, weights, checkpoints, history)")
     rt.add_argument("--seed", type=int, default=0)
     rt.add_argument("--resume", action="store_true", help="continue from the folder's last epoch checkpoint")

@@ -67,7 +67,8 @@ class Progress:
         if done > self.seen:
             self.bar.update(done - self.seen)
             self.seen = done
-        if self.bar.desc != core.stage:
+        if getattr(self, "_stage", None) != core.stage:
+            self._stage = core.stage
             self.bar.set_description(core.stage)
         post = {"steps": core.counters["env_steps"], "actors": len(worker.actors)}
         if core.history:
@@ -97,8 +98,9 @@ def _learner_core(cfg, out, run, seed, resume, log):
 
 
 def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
-              run: str = "debug", progress: bool = True, quiet: bool = False):
-    """Every component in this process, wired through the in-process transport."""
+              run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None):
+    """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
+    run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests)."""
     from actors.core import ActorCore
 
     prepare_run_folder(out, cfg, house, resume)
@@ -110,13 +112,23 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i),
                           threaded_send=False, log=log) for i in range(n_actors)]
     learner._publish(core.current_weights() + [core.control()])
+    if inject is not None:
+        inject(InProcTransport(bus))
     try:
         while core.stage != "done":
+            if stop_when is not None and stop_when(core):
+                core.save_checkpoint()
+                log(f"stopped at stage {core.stage}, {core.counters['env_steps']} env steps")
+                return core
             for a in actors:
                 a.tick()
             learner.poll()
+    except KeyboardInterrupt:
+        core.save_checkpoint()
+        raise
     finally:
         bar.close()
+        core.dropped = dict(learner.drops.counts)
     for a in actors:
         a.tick()  # they receive the stop
     core.save_checkpoint(tag="final")

@@ -83,7 +83,7 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
-            tot += float(loss) * len(idx)
+            tot += float(loss.detach()) * len(idx)
             correct += int(((logits > 0).long() == y).sum())
             n += len(idx)
             if progress is not None:

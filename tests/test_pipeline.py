@@ -1,0 +1,90 @@
+"""The whole pipeline at tiny size: debug mode, two actors over Zenoh, policy-lag masking, resume, bad input."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import torch
+
+from agent.config import preset
+from deploy.runtime import run_debug
+from learner.core import LearnerCore
+
+
+def _rows(out):
+    with open(os.path.join(out, "metrics.jsonl")) as f:
+        return [json.loads(line) for line in f]
+
+
+def test_debug_mode_runs_all_three_stages(tmp_path):
+    cfg = preset("tiny")
+    garbage = []
+
+    def inject(t):  # a corrupt chunk and a truncated one on the trajectory key: dropped, counted, not fatal
+        t.put("selfnav/debug/traj/a9", b"SNAV" + b"\x01\x00\x01\x00" + b"\xff" * 30)
+        t.put("selfnav/debug/traj/a9", b"junk")
+        garbage.append(2)
+
+    core = run_debug(cfg, 1, str(tmp_path), n_actors=1, progress=False, quiet=True, inject=inject)
+    assert core.stage == "done"
+    assert core.versions == {"rnet": 0, "explore": cfg.stages.explore_updates, "navigate": cfg.stages.navigate_updates}
+    stages = [r["stage"] for r in _rows(tmp_path)]
+    assert stages == ["rnet"] + ["explore"] * cfg.stages.explore_updates + ["navigate"] * cfg.stages.navigate_updates
+    for name in ("latest.pt", "final.pt", "stage_explore.pt", "stage_navigate.pt", "stage_done.pt"):
+        assert os.path.exists(tmp_path / "checkpoints" / name)
+    assert core.dropped.get("invalid") == 2
+    assert json.loads((tmp_path / "config.json").read_text())["preset"] == "tiny"
+
+
+def test_two_actors_over_zenoh_loopback(tmp_path):
+    out = str(tmp_path / "run")
+    proc = subprocess.run([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
+                           out, "--actors", "2", "--no-progress"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    log = open(os.path.join(out, "log.txt")).read()
+    assert "actor/a0 joined" in log and "actor/a1 joined" in log
+    assert "stage navigate -> done" in log
+    assert [r["stage"] for r in _rows(out)][-1] == "navigate"
+
+
+def _episode(version, J=2, H=32):
+    T = len(version)
+    return {"obs": np.zeros((T, H, H, 3), np.uint8), "actions": np.zeros(T, np.int64), "logp": np.zeros(T, np.float32),
+            "values": np.zeros(T, np.float32), "rewards": np.ones((T, 6), np.float32), "dones": np.eye(T)[-1] > 0,
+            "t": np.arange(T), "goal_id": np.full(T, -1), "version": np.asarray(version),
+            "mem": np.zeros((J, 4), np.float32), "mem_step": np.arange(J), "stats": {}}
+
+
+def test_policy_lag_masking(tmp_path):
+    cfg = preset("tiny")
+    cfg.ppo.max_policy_lag = 1
+    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    core.stage = "explore"
+    eps = [_episode([5] * 6), _episode([2, 2, 3, 4, 4, 5]), _episode([5, 5, 5, 5])]
+    batch, stale = core.make_batch(eps, version=5)
+    # lag 1 at version 5: versions 4 and 5 count; the third episode is padded from 4 to 6 steps
+    assert stale == 3
+    assert batch["valid"].tolist() == [[True] * 6, [False, False, False, True, True, True], [True] * 4 + [False] * 2]
+    assert batch["rewards"][0, 0].item() == 1.0  # only the stage's reward source (curiosity) is summed
+
+
+def test_resume_restores_counters_and_weights(tmp_path):
+    cfg = preset("tiny")
+    cfg.stages.explore_updates = 2
+    out = str(tmp_path)
+    stopped = run_debug(cfg, 1, out, progress=False, quiet=True,
+                        stop_when=lambda c: c.counters["updates_explore"] >= 1)
+    ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=False)
+    assert ck["counters"]["updates_explore"] == 1 and ck["stage"] == "explore"
+    fresh = LearnerCore(cfg, "debug", out, log=lambda s: None)
+    fresh.load_checkpoint(os.path.join(out, "checkpoints", "latest.pt"))
+    assert dict(fresh.counters) == dict(stopped.counters) == ck["counters"]
+    assert fresh.versions == stopped.versions
+    for name, m in fresh.models.items():
+        for k, v in m.state_dict().items():
+            assert torch.equal(v, stopped.models[name].state_dict()[k]), (name, k)
+    done = run_debug(cfg, 1, out, progress=False, quiet=True, resume=True)
+    assert done.stage == "done" and done.counters["updates_explore"] == 2
+    assert done.counters["env_steps"] > stopped.counters["env_steps"]

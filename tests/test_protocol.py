@@ -1,0 +1,116 @@
+import struct
+
+import numpy as np
+import pytest
+
+from protocol import keys
+from protocol.codec import Message, ProtocolError, decode, encode, weights_checksum
+from protocol.schema import REWARD_SOURCES
+from protocol.transport import InProcBus, InProcTransport, keyexpr_matches
+
+
+def traj(T=5, J=3, last=True):
+    rng = np.random.default_rng(0)
+    arrays = {"obs": rng.integers(0, 255, (T, 8, 8, 3), dtype=np.uint8), "actions": np.arange(T) % 3,
+              "logp": np.full(T, -1.1, np.float32), "values": np.zeros(T, np.float32),
+              "rewards": np.zeros((T, len(REWARD_SOURCES)), np.float32), "dones": np.zeros(T, bool),
+              "t": np.arange(T), "goal_id": np.zeros(T, np.int64), "pose": np.zeros((T, 4))}
+    if last:
+        arrays.update(mem=np.ones((J, 4), np.float32), mem_step=np.arange(J), last_value=np.float32(0.5))
+    meta = {"run": "r", "actor": "a0", "episode": 3, "chunk": 0, "last": last, "stage": "explore",
+            "policy_version": 2, "sources": list(REWARD_SOURCES), "episode_stats": {"coverage_m2": 4.0}}
+    return Message("traj", meta, arrays)
+
+
+def test_round_trip_every_type():
+    m = traj()
+    back = decode(encode(m))
+    assert back.meta == m.meta and set(back.arrays) == set(m.arrays)
+    for k in m.arrays:
+        assert np.array_equal(back.arrays[k], m.arrays[k]) and back.arrays[k].dtype == np.asarray(m.arrays[k]).dtype
+    assert back.arrays["last_value"].shape == ()
+    w = {"a.weight": np.ones((2, 3), np.float32), "bn.num_batches_tracked": np.array(7, np.int64)}
+    wm = Message("weights", {"run": "r", "model": "explore", "version": 4, "checksum": weights_checksum(w)}, w)
+    back = decode(encode(wm))
+    assert back.arrays["bn.num_batches_tracked"].shape == () and back.meta["version"] == 4
+    c = Message("control", {"run": "r", "stage": "explore", "command": "run", "seq": 1, "versions": {"rnet": 0}})
+    assert decode(encode(c)).meta == c.meta
+    s = Message("stats", {"run": "r", "role": "actor", "id": "a0", "values": {"steps_per_s": 3.5}})
+    assert decode(encode(s)).meta == s.meta
+
+
+def _bad(buf, match):
+    with pytest.raises(ProtocolError, match=match):
+        decode(buf)
+
+
+def test_rejections_name_the_problem():
+    good = encode(traj())
+    _bad(good[:10], "truncated")
+    _bad(good[:-8], "truncated")
+    _bad(b"XXXX" + good[4:], "bad magic")
+    _bad(good[:4] + struct.pack("<H", 9) + good[6:], "codec version")
+    _bad(good[:6] + struct.pack("<H", 9) + good[8:], "schema version")
+    with pytest.raises(ProtocolError, match="oversized"):
+        decode(good, max_bytes=100)
+    m = traj()
+    m.arrays["actions"] = m.arrays["actions"].astype(np.int32)
+    with pytest.raises(ProtocolError, match="dtype"):
+        encode(m)
+    m = traj()
+    m.arrays["logp"][1] = np.nan
+    with pytest.raises(ProtocolError, match="non-finite"):
+        encode(m)
+    m = traj()
+    m.arrays["values"] = np.zeros(4, np.float32)  # T disagrees
+    with pytest.raises(ProtocolError, match="disagrees"):
+        encode(m)
+    m = traj()
+    del m.arrays["obs"]
+    with pytest.raises(ProtocolError, match="missing"):
+        encode(m)
+    m = traj()
+    m.meta["episode"] = "three"
+    with pytest.raises(ProtocolError, match="episode"):
+        encode(m)
+
+
+def test_nan_smuggled_past_the_encoder_is_caught_on_decode():
+    m = traj()
+    buf = bytearray(encode(m))
+    i = buf.find(np.full(5, -1.1, np.float32).tobytes())
+    buf[i:i + 4] = np.float32(np.nan).tobytes()
+    _bad(bytes(buf), "non-finite")
+
+
+def test_weights_checksum_mismatch():
+    w = {"a": np.ones(3, np.float32)}
+    buf = bytearray(encode(Message("weights", {"run": "r", "model": "m", "version": 1, "checksum": weights_checksum(w)},
+                                   w)))
+    i = buf.find(np.ones(3, np.float32).tobytes())
+    buf[i:i + 4] = np.float32(2.0).tobytes()  # a flipped weight
+    _bad(bytes(buf), "checksum")
+
+
+def test_keys_and_matching():
+    assert keys.traj("r1", "a0") == "selfnav/r1/traj/a0"
+    with pytest.raises(ValueError, match="actor id"):
+        keys.traj("r1", "a/0")
+    assert keyexpr_matches("selfnav/r1/traj/**", "selfnav/r1/traj/a0")
+    assert keyexpr_matches("selfnav/r1/alive/**", "selfnav/r1/alive/actor/a0")
+    assert not keyexpr_matches("selfnav/r1/traj/*", "selfnav/r2/traj/a0")
+    assert keyexpr_matches("selfnav/*/control", "selfnav/r1/control")
+
+
+def test_inproc_transport_and_liveliness():
+    bus = InProcBus()
+    a, b = InProcTransport(bus), InProcTransport(bus)
+    got, alive = [], []
+    a.subscribe("selfnav/r/traj/**", lambda k, p: got.append((k, p)))
+    b.put("selfnav/r/traj/a0", b"x")
+    b.put("selfnav/r/weights/explore", b"y")
+    assert got == [("selfnav/r/traj/a0", b"x")]
+    b.declare_alive("selfnav/r/alive/actor/a0")
+    a.watch_alive("selfnav/r/alive/**", lambda k, up: alive.append((k, up)))
+    b.close()
+    assert alive == [("selfnav/r/alive/actor/a0", True), ("selfnav/r/alive/actor/a0", False)]

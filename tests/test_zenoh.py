@@ -1,0 +1,43 @@
+"""Two Zenoh peers on loopback (multicast scouting off): exact counts, large payloads, liveliness join/leave."""
+
+import threading
+import time
+
+from deploy.runtime import free_endpoint
+from protocol.transport import ZenohSettings, ZenohTransport
+
+
+def _wait(cond, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def test_two_peers_exact_counts_and_liveliness():
+    ep = free_endpoint()
+    a = ZenohTransport(ZenohSettings(listen=[ep]))
+    b = ZenohTransport(ZenohSettings(connect=[ep]))
+    try:
+        got, alive, lock = [], [], threading.Lock()
+
+        def on(k, p):
+            with lock:
+                got.append(len(p))
+
+        a.subscribe("selfnav/t/traj/**", on)
+        a.watch_alive("selfnav/t/alive/**", lambda k, up: alive.append((k, up)))
+        b.declare_alive("selfnav/t/alive/actor/a0")
+        assert _wait(lambda: ("selfnav/t/alive/actor/a0", True) in alive)
+        payload = b"z" * (3 * 1024 * 1024)
+        for _ in range(20):
+            b.put("selfnav/t/traj/a0", payload)
+        assert _wait(lambda: len(got) == 20)
+        time.sleep(0.2)
+        assert got == [len(payload)] * 20
+    finally:
+        b.close()
+    assert _wait(lambda: ("selfnav/t/alive/actor/a0", False) in alive)
+    a.close()
