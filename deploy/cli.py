@@ -194,6 +194,29 @@ def cmd_router(a) -> int:
     return 0
 
 
+def cmd_bench_system(a) -> int:
+    from deploy.bench_system import bench_system
+
+    res = bench_system(preset=a.preset, house=a.house, window=a.window, train=not a.no_train)
+    print(json.dumps(res, indent=1) if a.json else res)
+    return 0
+
+
+def cmd_eval(a) -> int:
+    import torch
+
+    from evaluation.run_eval import eval_run
+
+    torch.set_num_threads(a.threads)
+    res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random, quiet=a.json)
+    if a.json:
+        print(json.dumps({k: v for k, v in res.items() if k != "goals"}, indent=1))
+    else:
+        print(f"{res['method']}: success {res['success']:.3f}  SPL {res['spl']:.3f}  coverage {res['coverage_m2']:.1f} m2"
+              f"  ({res['n_goals']} goals, {res['episodes']} episodes)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="selfnav", description="Self-supervised visual navigation in generated "
                                  "PyBullet houses (Mezghani et al.): houses, training, evaluation, benchmarks.")
@@ -264,6 +287,16 @@ def build_parser() -> argparse.ArgumentParser:
     ro.add_argument("--listen", action="append", default=None, help="endpoint(s) (default tcp/127.0.0.1:7447)")
     ro.set_defaults(fn=cmd_router)
 
+    ev = sub.add_parser("eval", help="coverage, success and SPL of a trained run on an eval set")
+    ev.add_argument("run", help="a run folder written by `selfnav train`")
+    ev.add_argument("--eval-set", default=None, help="eval set file (default RUN/evalset.npz, made if missing)")
+    ev.add_argument("--goals", type=int, default=None, help="goals when making an eval set (default by preset)")
+    ev.add_argument("--random", action="store_true", help="evaluate the Random baseline on this run's house instead")
+    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--threads", type=int, default=2)
+    ev.add_argument("--json", action="store_true")
+    ev.set_defaults(fn=cmd_eval)
+
     bench = sub.add_parser("bench", help="benchmarks that print ratios").add_subparsers(dest="sub", required=True,
                                                                                         metavar="TARGET")
     be = bench.add_parser("env", help="render vs step throughput at 160x120 and 64x64, and two-process speed-up")
@@ -276,6 +309,14 @@ def build_parser() -> argparse.ArgumentParser:
     ba.add_argument("--threads", type=int, default=1, help="torch threads (an actor uses 1; default 1)")
     ba.add_argument("--json", action="store_true")
     ba.set_defaults(fn=cmd_bench_agent)
+    bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration stage "
+                          "steps/s, weight broadcast latency")
+    bs.add_argument("--preset", default="quick", choices=PRESETS)
+    bs.add_argument("--house", default="0")
+    bs.add_argument("--window", type=float, default=20.0, help="seconds measured per setting (default 20)")
+    bs.add_argument("--no-train", action="store_true", help="skip the exploration-stage run")
+    bs.add_argument("--json", action="store_true")
+    bs.set_defaults(fn=cmd_bench_system)
     return ap
 
 

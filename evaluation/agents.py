@@ -1,0 +1,80 @@
+"""Agents under evaluation, one interface: reset() at the start of an episode, act(obs, t, goal_view) -> action.
+
+The agent sees RGB only: its observation and, when navigating, the goal's view. Ground truth stays in the
+evaluation protocol.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import torch
+
+from agent.config import Config
+from agent.memory import SceneMemory
+from agent.models import build_models
+
+
+class RandomAgent:
+    """Uniformly random actions (the paper's Random baseline)."""
+
+    name = "random"
+
+    def __init__(self, seed: int = 0):
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self):
+        pass
+
+    def act(self, obs, t, goal_view=None) -> int:
+        return int(self.rng.integers(0, 3))
+
+
+class PolicyAgent:
+    """Our agent (or a baseline trained by the same pipeline): g and the SMB updated at every step, the
+    exploration policy without a goal and the navigation policy with one."""
+
+    def __init__(self, models: dict, cfg: Config, seed: int = 0, greedy: bool = False, name: str = "ours"):
+        self.models, self.cfg, self.greedy, self.name = models, cfg, greedy, name
+        for m in models.values():
+            m.eval()
+        e = cfg.env
+        self.memory = SceneMemory(models["rnet"], cfg.memory.tau, cfg.memory.capacity, (e.height, e.width, 3))
+        self.gen = torch.Generator().manual_seed(seed)
+
+    @staticmethod
+    def from_run(run: str, seed: int = 0, checkpoint: str | None = None) -> "PolicyAgent":
+        path = checkpoint or os.path.join(run, "checkpoints", "final.pt")
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"{run}: no {os.path.relpath(path, run)}; has the run finished?")
+        ck = torch.load(path, weights_only=False)
+        cfg = Config.from_dict(ck["config"])
+        models = build_models(cfg)
+        for k, m in models.items():
+            m.load_state_dict(ck["models"][k])
+        return PolicyAgent(models, cfg, seed)
+
+    def reset(self):
+        self.memory.reset()
+
+    @torch.no_grad()
+    def act(self, obs, t, goal_view=None) -> int:
+        x = torch.from_numpy(np.ascontiguousarray(obs))[None]
+        g = self.models["rnet"].embed(x)[0]
+        self.memory.step(g, obs, t)
+        feats, steps = self.memory.export()
+        mem = torch.from_numpy(feats)[None] if len(feats) else torch.zeros(1, 1, g.shape[0])
+        mem_step = torch.from_numpy(steps)[None] if len(steps) else torch.full((1, 1), -1, dtype=torch.long)
+        policy = self.models["navigate" if goal_view is not None else "explore"]
+        goal = None if goal_view is None else torch.from_numpy(np.ascontiguousarray(goal_view))[None, None]
+        logits, _ = policy(x[None], torch.tensor([[t]]), mem, mem_step, goal)
+        if self.greedy:
+            return int(logits[0, 0].argmax())
+        return int(torch.multinomial(torch.softmax(logits[0, 0], -1), 1, generator=self.gen))
+
+
+def run_house(run: str):
+    with open(os.path.join(run, "house.json")) as f:
+        return json.load(f)["house"]

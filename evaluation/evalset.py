@@ -1,0 +1,61 @@
+"""Eval sets: random navigable goal locations of one house, each with its RGB view and pose, saved to a file so that
+every method and run is evaluated on the same goals."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from actors.geometry import AgentState
+
+FORMAT = "selfnav.evalset/1"
+
+
+@dataclass
+class EvalSet:
+    house: str
+    views: np.ndarray  # [N, H, W, 3] uint8
+    states: list[AgentState]
+    yaws: np.ndarray  # [N]
+    start_distance: np.ndarray  # [N] geodesic from the entrance (m)
+
+    def __len__(self):
+        return len(self.states)
+
+    def save(self, path: str):
+        arr = np.array([[s.x, s.y, s.layer] for s in self.states], float)
+        tmp = path + ".tmp.npz"
+        np.savez_compressed(tmp, views=self.views, states=arr, yaws=self.yaws, start_distance=self.start_distance,
+                            meta=np.array(json.dumps({"format": FORMAT, "house": self.house})))
+        os.replace(tmp, path)
+
+    @staticmethod
+    def load(path: str) -> "EvalSet":
+        try:
+            z = np.load(path, allow_pickle=False)
+            meta = json.loads(str(z["meta"]))
+            views, states, yaws, dist = z["views"], z["states"], z["yaws"], z["start_distance"]
+        except Exception as e:  # a truncated or foreign file
+            raise ValueError(f"{path}: not a selfnav eval set ({e})") from None
+        if meta.get("format") != FORMAT:
+            raise ValueError(f"{path}: format {meta.get('format')!r}, expected {FORMAT!r}")
+        n = len(states)
+        if views.dtype != np.uint8 or views.ndim != 4 or len(views) != n or len(yaws) != n or len(dist) != n:
+            raise ValueError(f"{path}: inconsistent arrays (views {views.shape}, states {states.shape})")
+        return EvalSet(meta["house"], views, [AgentState(float(x), float(y), int(l)) for x, y, l in states], yaws,
+                       dist)
+
+
+def make_eval_set(env, house, n: int, seed: int = 2020) -> EvalSet:
+    """n random reachable goal positions with random headings; views rendered at the env's resolution."""
+    base = env.unwrapped
+    rng = np.random.default_rng(seed)
+    geo = base.geometry
+    start = base._start[0]
+    goals = base.sample_goal_states(rng, n)
+    views = np.stack([base.render_view(s, yaw) for s, yaw in goals])
+    dist = np.array([geo.geodesic(start, s) for s, _ in goals])
+    return EvalSet(str(house), views, [s for s, _ in goals], np.array([y for _, y in goals]), dist)

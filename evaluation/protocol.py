@@ -1,0 +1,78 @@
+"""The paper's evaluation protocol (section 4): exploration coverage, and image-goal navigation with goal switching.
+
+Navigation: from the entrance, `explore_steps` exploration steps fill the memory, then a navigation episode of
+`nav_steps` steps; as soon as a goal is reached (true geodesic distance <= 1 m) the next goal of the set is given.
+When an episode ends, the goal in progress counts as failed and the next episode starts again from the entrance
+with the next goal, until every goal of the set has been tried once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from actors.geometry import Coverage
+from evaluation.evalset import EvalSet
+from evaluation.metrics import breakdown, spl, success_rate
+
+SUCCESS_RADIUS = 1.0
+
+
+def explore_episode(env, agent, steps: int, seed: int = 0) -> tuple[float, list]:
+    """One exploration episode from the entrance: coverage in m^2 (1 m cells per inferred floor) and the path."""
+    base = env.unwrapped
+    obs, _ = env.reset(seed=seed)
+    agent.reset()
+    cov = Coverage(base.geometry)
+    cov.visit(base.state)
+    path = [(base.state.x, base.state.y)]
+    for t in range(steps):
+        obs, *_ = env.step(agent.act(obs, t))
+        cov.visit(base.state)
+        path.append((base.state.x, base.state.y))
+    return cov.m2, path
+
+
+def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps: int, seed: int = 0,
+                    progress=None) -> dict:
+    base = env.unwrapped
+    geo = base.geometry
+    records = []
+    g = 0
+    episode = 0
+    while g < len(evalset):
+        obs, _ = env.reset(seed=seed + episode)
+        agent.reset()
+        t = 0
+        for _ in range(explore_steps):
+            obs, *_ = env.step(agent.act(obs, t))
+            t += 1
+        steps_left = nav_steps
+        while steps_left > 0 and g < len(evalset):
+            goal, view = evalset.states[g], evalset.views[g]
+            field = geo.distance_field(geo.state_node(goal))
+            dist = lambda: float(field[geo.state_node(base.state)])  # noqa: E731
+            start_d = dist()
+            walked, used = 0.0, 0
+            reached = start_d <= SUCCESS_RADIUS
+            while not reached and steps_left > 0:
+                x0, y0 = base.state.x, base.state.y
+                obs, *_ = env.step(agent.act(obs, t, view))
+                t += 1
+                used += 1
+                steps_left -= 1
+                walked += math.hypot(base.state.x - x0, base.state.y - y0)
+                reached = dist() <= SUCCESS_RADIUS
+            records.append({"goal": g, "episode": episode, "success": bool(reached), "shortest_m": start_d,
+                            "walked_m": walked, "steps": used, "from_entrance_m": float(evalset.start_distance[g])})
+            g += 1
+            if progress is not None:
+                progress.update(1)
+        episode += 1
+    s = [r["success"] for r in records]
+    l = [r["shortest_m"] for r in records]
+    d = [r["walked_m"] for r in records]
+    return {"n_goals": len(records), "success": success_rate(s), "spl": spl(s, l, d),
+            "breakdown": breakdown(s, l, d), "episodes": episode, "goals": records,
+            "mean_shortest_m": float(np.mean(l))}

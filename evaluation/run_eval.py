@@ -1,0 +1,67 @@
+"""`selfnav eval RUN`: coverage and navigation metrics of one trained run (or a baseline) on an eval set."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+from tqdm import tqdm
+
+from agent.config import Config
+from evaluation.agents import PolicyAgent, RandomAgent, run_house
+from evaluation.evalset import EvalSet, make_eval_set
+from evaluation.protocol import explore_episode, navigation_eval
+from learner.checkpoint import atomic_write_text
+
+DEFAULT_GOALS = {"paper": 100, "cpu": 30, "quick": 10, "tiny": 3}
+
+
+def eval_env(house, cfg: Config):
+    from learner.rnet_job import make_env
+
+    st = cfg.stages
+    return make_env(house, cfg, max_steps=10 * (st.nav_explore_steps + st.nav_steps) + 10)
+
+
+def get_eval_set(path: str, env, house, n: int) -> EvalSet:
+    if os.path.exists(path):
+        es = EvalSet.load(path)
+        if str(es.house) != str(house):
+            raise ValueError(f"{path} is an eval set for house {es.house}, not {house}")
+        return es
+    es = make_eval_set(env, house, n)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    es.save(path)
+    return es
+
+
+def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None = None, coverage_episodes: int = 3,
+             seed: int = 0, quiet: bool = False) -> dict:
+    env = eval_env(house, cfg)
+    es = get_eval_set(eval_set_path, env, house, n_goals or DEFAULT_GOALS.get(cfg.preset, 20))
+    st = cfg.stages
+    covs = [explore_episode(env, agent, st.nav_explore_steps, seed=seed + k)[0] for k in range(coverage_episodes)]
+    with tqdm(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal", disable=quiet) as bar:
+        nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar)
+    env.close()
+    return {"house": str(house), "preset": cfg.preset, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
+            "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, **nav}
+
+
+def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, seed: int = 0,
+             random_baseline: bool = False, quiet: bool = False) -> dict:
+    agent = RandomAgent(seed) if random_baseline else PolicyAgent.from_run(run, seed=seed)
+    house = run_house(run)
+    res = evaluate(agent, agent_cfg(run), house, eval_set or os.path.join(run, "evalset.npz"), n_goals, seed=seed,
+                   quiet=quiet)
+    res["run"] = run
+    res["method"] = "random" if random_baseline else "ours"
+    name = "eval_random.json" if random_baseline else "eval.json"
+    atomic_write_text(os.path.join(run, name), json.dumps(res, indent=1))
+    return res
+
+
+def agent_cfg(run: str) -> Config:
+    with open(os.path.join(run, "config.json")) as f:
+        return Config.from_dict(json.load(f))

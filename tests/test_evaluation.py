@@ -1,0 +1,111 @@
+import math
+
+import numpy as np
+import pytest
+
+from actors.geometry import AgentState
+from evaluation.evalset import EvalSet, make_eval_set
+from evaluation.metrics import breakdown, spl, success_rate
+from evaluation.protocol import explore_episode, navigation_eval
+
+
+def test_spl_and_success_hand_made():
+    # goal 1: reached on the shortest path (1.0); goal 2: reached walking twice as far (0.5); goal 3: failed
+    s, l, d = [True, True, False], [4.0, 3.0, 5.0], [4.0, 6.0, 1.0]
+    assert success_rate(s) == pytest.approx(2 / 3)
+    assert spl(s, l, d) == pytest.approx((1.0 + 0.5 + 0.0) / 3)
+    assert spl([True], [0.0], [0.0]) == 1.0  # already there
+    assert spl([True], [5.0], [3.0]) == 1.0  # d < l (the grid overestimates l slightly) is capped at 1
+
+
+def test_breakdown_by_distance():
+    rows = breakdown([True, False, True, True], [1.0, 3.0, 6.0, 30.0], [1.0, 0.0, 12.0, 30.0])
+    counts = [r["count"] for r in rows]
+    assert counts == [1, 1, 1, 0, 0, 1]
+    assert rows[0]["success"] == 1.0 and rows[1]["success"] == 0.0 and rows[2]["spl"] == pytest.approx(0.5)
+    assert rows[3]["success"] is None and rows[-1]["to_m"] is None
+
+
+class OracleAgent:
+    """A scripted agent that walks the true geodesic field to its goal (it cheats: a test fixture only)."""
+
+    def __init__(self, env):
+        self.env = env.unwrapped
+
+    def reset(self):
+        pass
+
+    def act(self, obs, t, goal_view=None):
+        if goal_view is None:
+            return 1  # explore by spinning in place
+        geo, goal = self.env.geometry, self.goal
+        field = geo.distance_field(geo.state_node(goal))
+        best, best_a = math.inf, 1
+        for a, turn in ((0, 0.0), (1, self.env.turn), (2, -self.env.turn)):
+            yaw = self.env.yaw + turn
+            s, _ = geo.move(self.env.state, self.env.forward_step * math.cos(yaw), self.env.forward_step * math.sin(yaw))
+            n = geo.state_node(s)
+            d = field[n] if n is not None else math.inf
+            if d < best - 1e-9:
+                best, best_a = d, a
+        return best_a
+
+
+class Stuck:
+    def reset(self):
+        pass
+
+    def act(self, obs, t, goal_view=None):
+        return 1
+
+
+@pytest.fixture(scope="module")
+def env():
+    import gymnasium as gym
+
+    import actors  # noqa: F401
+
+    e = gym.make("selfnav/House-v0", house=1, width=32, height=32, forward_step=0.5, turn_deg=30, max_steps=10**6)
+    yield e
+    e.close()
+
+
+def test_goal_switching_protocol(env, tmp_path):
+    es = make_eval_set(env, 1, n=4, seed=3)
+    es.save(str(tmp_path / "es.npz"))
+    es = EvalSet.load(str(tmp_path / "es.npz"))
+    oracle = OracleAgent(env)
+    res = navigation_eval(env, _Switching(oracle, es), es, explore_steps=3, nav_steps=400)
+    assert res["n_goals"] == 4 and res["success"] == 1.0 and res["episodes"] == 1
+    assert 0.5 < res["spl"] <= 1.0
+    stuck = navigation_eval(env, Stuck(), es, explore_steps=3, nav_steps=10)
+    assert stuck["n_goals"] == 4 and stuck["episodes"] == 4  # each failed goal ends its episode's budget
+    assert stuck["success"] == sum(r["shortest_m"] <= 1.0 for r in stuck["goals"]) / 4
+
+
+class _Switching:
+    """Feeds the oracle the goal whose view it is shown."""
+
+    def __init__(self, oracle, es):
+        self.oracle, self.es = oracle, es
+
+    def reset(self):
+        pass
+
+    def act(self, obs, t, goal_view=None):
+        if goal_view is not None:
+            i = next(k for k, v in enumerate(self.es.views) if np.array_equal(v, goal_view))
+            self.oracle.goal = self.es.states[i]
+        return self.oracle.act(obs, t, goal_view)
+
+
+def test_coverage_of_spinning_agent_is_one_cell(env):
+    cov, path = explore_episode(env, Stuck(), 12)
+    assert cov == 1.0 and len(set(path)) == 1
+
+
+def test_corrupt_eval_set_rejected(tmp_path):
+    p = tmp_path / "bad.npz"
+    p.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="not a selfnav eval set"):
+        EvalSet.load(str(p))
