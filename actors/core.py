@@ -36,6 +36,9 @@ class _EnvSlot:
     chunk: int = 0
     buf: dict = field(default_factory=dict)
     goal: int | None = None
+    goal_node: int | None = None
+    goal_state: object = None
+    goal_key: torch.Tensor | None = None
     goal_images: list = field(default_factory=list)
     dense: DenseNavTracker = field(default_factory=DenseNavTracker)
     stats: dict = field(default_factory=dict)
@@ -218,15 +221,33 @@ class ActorCore:
         return logits[:, 0], values[:, 0]
 
     def _set_goal(self, s: _EnvSlot):
-        """A random SMB entry the agent does not already stand at (R(x_t, m) < tau), as an image goal."""
-        probs = s.memory.reach_probs(s.g).numpy()
-        far = np.flatnonzero(probs < self.cfg.memory.tau)
-        choices = far if len(far) else np.arange(s.memory.size)
-        s.goal = int(self.rng.choice(choices))
-        s.goal_images.append(s.memory.obs[s.goal].copy())
+        """Ours: a random SMB entry the agent does not already stand at (R(x_t, m) < tau). The supervised baseline
+        (nav_goals = evalset): a random goal of the house's eval set."""
+        rnet = self.models["rnet"]
+        if self.cfg.stages.nav_goals == "evalset":
+            es = self._eval_set(s)
+            k = int(self.rng.integers(len(es)))
+            view = es.views[k]
+            s.goal, s.goal_node, s.goal_state = k, None, es.states[k]
+            s.goal_key = rnet.memory_key(rnet.embed(torch.from_numpy(view)[None]))[0]
+        else:
+            probs = s.memory.reach_probs(s.g).numpy()
+            far = np.flatnonzero(probs < self.cfg.memory.tau)
+            j = int(self.rng.choice(far if len(far) else np.arange(s.memory.size)))
+            view = s.memory.obs[j]
+            s.goal, s.goal_node, s.goal_state, s.goal_key = j, j, s.mem_states[j], s.memory.keys[j]
+        s.goal_images.append(view.copy())
         s.dense.reset()
-        s.dense(s.memory.graph.shortest_path_length(s.memory.prev_closest, s.goal))
+        if s.goal_node is not None:
+            s.dense(s.memory.graph.shortest_path_length(s.memory.prev_closest, s.goal_node))
         s.stats["goals_set"] += 1
+
+    def _eval_set(self, s: _EnvSlot):
+        if getattr(self, "_es", None) is None:
+            from evaluation.evalset import make_eval_set
+
+            self._es = make_eval_set(s.env, "actor", self.cfg.stages.eval_goals)
+        return self._es
 
     def _rewards(self, s: _EnvSlot, g: torch.Tensor, nav_phase: bool):
         m = self.cfg.memory
@@ -239,15 +260,16 @@ class ActorCore:
         r[SRC["oracle_coverage"]] = oracle_coverage_reward(s.coverage.visit(s.env.unwrapped.state))
         reached = False
         if nav_phase and s.goal is not None:
-            goal_key = s.memory.keys[s.goal]
-            p_goal = float(torch.sigmoid(self.models["rnet"].logits_from_keys(
-                self.models["rnet"].query_key(g[None]), goal_key[None]))[0])
+            rnet = self.models["rnet"]
+            p_goal = float(torch.sigmoid(rnet.logits_from_keys(rnet.query_key(g[None]), s.goal_key[None]))[0])
             r[SRC["sparse_nav"]] = sparse_nav_reward(p_goal, m.tau, m.beta_nav)
-            r[SRC["dense_nav"]] = s.dense(s.memory.graph.shortest_path_length(ms.closest, s.goal))
-            true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.mem_states[s.goal])
+            if s.goal_node is not None:
+                r[SRC["dense_nav"]] = s.dense(s.memory.graph.shortest_path_length(ms.closest, s.goal_node))
+            true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.goal_state)
             r[SRC["oracle_goal"]] = oracle_goal_reward(true_d)
             s.stats["oracle_goals_reached"] += int(true_d < 1.0)
-            reached = r[SRC["sparse_nav"]] > 0
+            # ours decides it has arrived by R; the supervised baseline by the true distance it is trained on
+            reached = (true_d < 1.0) if self.cfg.stages.nav_goals == "evalset" else r[SRC["sparse_nav"]] > 0
             s.stats["goals_reached"] += int(reached)
         for k, i in SRC.items():
             s.stats["reward_" + k] += float(r[i])

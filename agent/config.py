@@ -127,6 +127,11 @@ class StageConfig:
     navigate_rewards: tuple[str, ...] = ("sparse_nav", "dense_nav")
     """Reward sources summed in the navigation stage: Ours-dense (sparse_nav, dense_nav), Ours-sparse
     (sparse_nav,) or the supervised baseline (oracle_goal,)."""
+    nav_goals: str = "memory"
+    """Where training goals come from: memory (ours: a random SMB entry) or evalset (the supervised baseline,
+    trained on the evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
+    eval_goals: int = 100
+    """Goals in a house's eval set (the paper: 100)."""
 
 
 @dataclass
@@ -186,6 +191,10 @@ class Config:
         if bad or not st.navigate_rewards:
             errs.append(f"stages.navigate_rewards must be drawn from sparse_nav, dense_nav, oracle_goal, got "
                         f"{list(st.navigate_rewards)}")
+        if st.nav_goals not in ("memory", "evalset"):
+            errs.append(f"stages.nav_goals must be memory or evalset, got {st.nav_goals!r}")
+        if st.explore_updates < 1 or st.navigate_updates < 0:
+            errs.append("stages.explore_updates must be at least 1 and stages.navigate_updates at least 0")
         if self.runtime.chunk_len < 1 or self.runtime.envs_per_actor < 1:
             errs.append("runtime.chunk_len and runtime.envs_per_actor must be at least 1")
         if errs:
@@ -238,7 +247,8 @@ def preset(name: str) -> Config:
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2),
-            stages=StageConfig(explore_updates=40, navigate_updates=40, nav_explore_steps=300, nav_steps=300),
+            stages=StageConfig(explore_updates=40, navigate_updates=40, nav_explore_steps=300, nav_steps=300,
+                               eval_goals=30),
         ).validate()
     if name == "quick":
         return Config(
@@ -249,7 +259,8 @@ def preset(name: str) -> Config:
             memory=MemoryConfig(capacity=200),
             policy=PolicyConfig(max_age=200),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=150, minibatches=2, warmup_steps=20),
-            stages=StageConfig(explore_updates=6, navigate_updates=6, nav_explore_steps=150, nav_steps=150),
+            stages=StageConfig(explore_updates=6, navigate_updates=6, nav_explore_steps=150, nav_steps=150,
+                               eval_goals=10),
             runtime=RuntimeConfig(envs_per_actor=2, chunk_len=50, checkpoint_every=3),
         ).validate()
     if name == "tiny":
@@ -261,10 +272,30 @@ def preset(name: str) -> Config:
             memory=MemoryConfig(capacity=64),
             policy=PolicyConfig(d_model=16, heads=2, ffn=32, max_age=40),
             ppo=PPOConfig(episodes_per_batch=2, episode_len=40, minibatches=1, epochs=1, warmup_steps=2),
-            stages=StageConfig(explore_updates=1, navigate_updates=1, nav_explore_steps=30, nav_steps=30),
+            stages=StageConfig(explore_updates=1, navigate_updates=1, nav_explore_steps=30, nav_steps=30,
+                               eval_goals=3),
             runtime=RuntimeConfig(envs_per_actor=1, chunk_len=20, checkpoint_every=1),
         ).validate()
     raise ValueError(f"unknown preset {name!r}: choose paper, cpu or tiny")
 
 
 PRESETS = ("paper", "cpu", "quick", "tiny")
+
+
+def apply_overrides(cfg: Config, items) -> Config:
+    """Apply `SECTION.FIELD=VALUE` items (VALUE read as JSON, else as a string) and validate; ValueError names the
+    bad item."""
+    d = cfg.to_dict()
+    for item in items:
+        path, sep, value = item.partition("=")
+        section, _, name = path.partition(".")
+        if not sep or section not in d or not isinstance(d[section], dict) or name not in d[section]:
+            raise ValueError(f"{item!r}: expected SECTION.FIELD=VALUE with a known field")
+        try:
+            d[section][name] = json.loads(value)
+        except json.JSONDecodeError:
+            d[section][name] = value
+    try:
+        return Config.from_dict(d)
+    except TypeError as e:
+        raise ValueError(str(e)) from None

@@ -117,22 +117,11 @@ def _cfg_args(p: argparse.ArgumentParser):
 
 
 def _config(a):
-    from agent.config import Config
+    from agent.config import apply_overrides
 
-    cfg = _preset_cfg(a.preset)
-    d = cfg.to_dict()
-    for item in a.overrides:
-        path, sep, value = item.partition("=")
-        section, _, name = path.partition(".")
-        if not sep or section not in d or not isinstance(d[section], dict) or name not in d[section]:
-            raise SystemExit(f"--set {item!r}: expected SECTION.FIELD=VALUE with a known field")
-        try:
-            d[section][name] = json.loads(value)
-        except json.JSONDecodeError:
-            d[section][name] = value
     try:
-        return Config.from_dict(d)
-    except (ValueError, TypeError) as e:
+        return apply_overrides(_preset_cfg(a.preset), a.overrides)
+    except ValueError as e:
         raise SystemExit(f"invalid configuration: {e}")
 
 
@@ -141,6 +130,21 @@ def _cfg_argv(a) -> list[str]:
     for o in a.overrides:
         out += ["--set", o]
     return out
+
+
+def _init(a):
+    if not a.init_from:
+        return None
+    if not os.path.exists(a.init_from):
+        raise SystemExit(f"--init-from {a.init_from}: no such checkpoint")
+    return (a.init_from, a.init_stage)
+
+
+def _init_args(p):
+    p.add_argument("--init-from", default=None, metavar="CHECKPOINT",
+                   help="start from another run's checkpoint (its R, and its exploration policy for navigate)")
+    p.add_argument("--init-stage", default="navigate", choices=("explore", "navigate"),
+                   help="the stage to start at with --init-from (default navigate)")
 
 
 def cmd_train(a) -> int:
@@ -152,11 +156,11 @@ def cmd_train(a) -> int:
     if a.mode == "debug":
         torch.set_num_threads(a.threads)
         core = run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
-                         progress=not a.no_progress)
+                         progress=not a.no_progress, init=_init(a))
         print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
-                progress=not a.no_progress)
+                progress=not a.no_progress, init=_init(a))
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -168,7 +172,7 @@ def cmd_learner(a) -> int:
 
     torch.set_num_threads(a.threads)
     core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
-                       progress=not a.no_progress)
+                       progress=not a.no_progress, init=_init(a))
     return 0 if core.stage == "done" else 3
 
 
@@ -217,6 +221,19 @@ def cmd_eval(a) -> int:
     return 0
 
 
+def cmd_reproduce(a) -> int:
+    import torch
+
+    from evaluation.reproduce import reproduce
+
+    torch.set_num_threads(a.threads)
+    houses = [h.strip() for h in a.houses.split(",") if h.strip()]
+    rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides)
+    print(json.dumps({"out": a.out, "spl_mean": {m: v["mean"] for m, v in rep["table"]["spl"].items()},
+                      "coverage_mean": {m: v["mean"] for m, v in rep["coverage_m2"].items()}}, indent=1))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="selfnav", description="Self-supervised visual navigation in generated "
                                  "PyBullet houses (Mezghani et al.): houses, training, evaluation, benchmarks.")
@@ -262,6 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--threads", type=int, default=2, help="torch threads in debug mode (default 2)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _init_args(tr)
     tr.set_defaults(fn=cmd_train)
 
     le = sub.add_parser("learner", help="the learner process (started by `selfnav train`, or by hand/compose)")
@@ -273,6 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
     le.add_argument("--seed", type=int, default=0)
     le.add_argument("--threads", type=int, default=1)
     le.add_argument("--no-progress", action="store_true")
+    _init_args(le)
     le.set_defaults(fn=cmd_learner)
 
     ac = sub.add_parser("actor", help="an actor process: simulates envs and streams trajectories to the learner")
@@ -296,6 +315,17 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--threads", type=int, default=2)
     ev.add_argument("--json", action="store_true")
     ev.set_defaults(fn=cmd_eval)
+
+    rp = sub.add_parser("reproduce", help="train and evaluate every method on every house; write report.md/json "
+                        "and plots")
+    rp.add_argument("--preset", default="cpu", choices=PRESETS)
+    rp.add_argument("--houses", default="0", help="comma-separated house seeds (default 0)")
+    rp.add_argument("--out", required=True, help="output folder (finished parts are reused when rerun)")
+    rp.add_argument("--mode", choices=("zenoh", "debug"), default="zenoh")
+    rp.add_argument("--actors", type=int, default=2)
+    rp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE")
+    rp.add_argument("--threads", type=int, default=2)
+    rp.set_defaults(fn=cmd_reproduce)
 
     bench = sub.add_parser("bench", help="benchmarks that print ratios").add_subparsers(dest="sub", required=True,
                                                                                         metavar="TARGET")

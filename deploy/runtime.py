@@ -85,7 +85,8 @@ class Progress:
         self.bar.close()
 
 
-def _learner_core(cfg, out, run, seed, resume, log):
+def _learner_core(cfg, out, run, seed, resume, log, init=None):
+    """init: (checkpoint path, stage) to start from another run's earlier stages (ignored when resuming)."""
     from learner.core import LearnerCore
 
     core = LearnerCore(cfg, run, out, seed=seed, log=log)
@@ -94,11 +95,14 @@ def _learner_core(cfg, out, run, seed, resume, log):
         core.load_checkpoint(ck)
         log(f"resumed from {ck}: stage {core.stage}, versions {core.versions}, env steps "
             f"{core.counters['env_steps']}")
+    elif init is not None:
+        core.init_from(*init)
     return core
 
 
 def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
-              run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None):
+              run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None,
+              init=None):
     """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
     run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests)."""
     from actors.core import ActorCore
@@ -106,7 +110,7 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out, quiet)
     bus = InProcBus()
-    core = _learner_core(cfg, out, run, seed, resume, log)
+    core = _learner_core(cfg, out, run, seed, resume, log, init)
     bar = Progress(cfg, progress)
     learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
     actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i),
@@ -137,12 +141,12 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
 
 
 def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int = 0, resume: bool = False,
-                progress: bool = True, settings: ZenohSettings | None = None):
+                progress: bool = True, settings: ZenohSettings | None = None, init=None):
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out)
     settings = settings or ZenohSettings(listen=[listen])
     transport = ZenohTransport(settings)
-    core = _learner_core(cfg, out, run, seed, resume, log)
+    core = _learner_core(cfg, out, run, seed, resume, log, init)
     bar = Progress(cfg, progress)
     log(f"learner listening on {settings.listen or settings.connect}, run {run!r}")
     stop = threading.Event()
@@ -184,7 +188,7 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
 
 
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
-           resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True) -> int:
+           resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C. cfg_args are the shared --preset/--house/... arguments. Returns the learner's exit code."""
     endpoint = endpoint or free_endpoint()
@@ -193,7 +197,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     py = [sys.executable, "-m", "deploy.cli"]
     lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint] + (["--resume"] if resume
                                                                                             else []) \
-        + ([] if progress else ["--no-progress"])
+        + ([] if progress else ["--no-progress"]) + (["--init-from", init[0], "--init-stage", init[1]] if init else [])
     learner = subprocess.Popen(lcmd)
     actors: dict[str, subprocess.Popen] = {}
     restarts = 0

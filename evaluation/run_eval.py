@@ -14,9 +14,6 @@ from evaluation.evalset import EvalSet, make_eval_set
 from evaluation.protocol import explore_episode, navigation_eval
 from learner.checkpoint import atomic_write_text
 
-DEFAULT_GOALS = {"paper": 100, "cpu": 30, "quick": 10, "tiny": 3}
-
-
 def eval_env(house, cfg: Config):
     from learner.rnet_job import make_env
 
@@ -37,13 +34,17 @@ def get_eval_set(path: str, env, house, n: int) -> EvalSet:
 
 
 def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None = None, coverage_episodes: int = 3,
-             seed: int = 0, quiet: bool = False) -> dict:
+             seed: int = 0, quiet: bool = False, navigate: bool = True) -> dict:
+    """Coverage of `coverage_episodes` exploration episodes and (navigate=True) the navigation protocol."""
     env = eval_env(house, cfg)
-    es = get_eval_set(eval_set_path, env, house, n_goals or DEFAULT_GOALS.get(cfg.preset, 20))
+    es = get_eval_set(eval_set_path, env, house, n_goals or cfg.stages.eval_goals)
     st = cfg.stages
     covs = [explore_episode(env, agent, st.nav_explore_steps, seed=seed + k)[0] for k in range(coverage_episodes)]
-    with tqdm(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal", disable=quiet) as bar:
-        nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar)
+    nav = {}
+    if navigate:
+        with tqdm(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal",
+                  disable=quiet) as bar:
+            nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar)
     env.close()
     return {"house": str(house), "preset": cfg.preset, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
             "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, **nav}

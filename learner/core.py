@@ -166,16 +166,37 @@ class LearnerCore:
         if self.counters[f"updates_{name}"] % self.cfg.runtime.checkpoint_every == 0:
             self.save_checkpoint()
         if self.counters[f"updates_{name}"] >= target:
-            if name == "explore":
-                nav, exp = self.models["navigate"], self.models["explore"]
-                nav.cnn.load_state_dict(exp.cnn.state_dict())  # the CNN is shared between the two stages
-                self.versions["navigate"] = 0
-                self._set_stage("navigate")
+            if name == "explore" and self.cfg.stages.navigate_updates > 0:
+                self._start_navigate()
                 out += [self.weights("navigate")]
             else:
                 self._set_stage("done")
             out.append(self.control())
         return out
+
+    def _start_navigate(self):
+        nav, exp = self.models["navigate"], self.models["explore"]
+        nav.cnn.load_state_dict(exp.cnn.state_dict())  # the CNN is shared between the two stages
+        self.versions["navigate"] = 0
+        self._set_stage("navigate")
+
+    def init_from(self, path: str, stage: str) -> None:
+        """Start at `stage` (explore or navigate) with the earlier stages' models taken from a checkpoint of another
+        run: R for explore; R and the exploration policy for navigate. (`selfnav reproduce` shares them.)"""
+        ck = torch.load(path, weights_only=False)
+        need = {"explore": ["rnet"], "navigate": ["rnet", "explore"]}[stage]
+        for name in need:
+            if ck["versions"].get(name, -1) < 0:
+                raise ValueError(f"{path} holds no trained {name}")
+            self.models[name].load_state_dict(ck["models"][name])
+            self.versions[name] = ck["versions"][name]
+        self.models["rnet"].eval()
+        self.log(f"initialised {need} from {path}")
+        if stage == "explore":
+            self.versions["explore"] = 0
+            self._set_stage("explore")
+        else:
+            self._start_navigate()
 
     def reward_weights(self, stage: str) -> np.ndarray:
         w = np.zeros(len(REWARD_SOURCES), np.float32)

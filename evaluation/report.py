@@ -1,0 +1,155 @@
+"""The reproduction report: the paper's table (SPL and success, methods x houses + mean), the distance breakdown,
+coverage curves over training, the continuous-versus-discrete ablation, as report.json, report.md and PNG plots."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from agent.config import Config
+from learner.checkpoint import atomic_write_text
+
+NAV_ROWS = ("random", "supervised_nav", "ours_sparse", "ours_dense")
+EXPLORE_ROWS = ("ec", "no_memory", "ours_dense", "supervised_explore")
+LABELS = {"ours_dense": "Ours-dense", "ours_sparse": "Ours-sparse", "supervised_nav": "Supervised", "random": "Random",
+          "ec": "EC", "no_memory": "No memory (discrete)", "supervised_explore": "Supervised (oracle)"}
+
+
+def _mean(xs):
+    xs = [x for x in xs if x is not None and np.isfinite(x)]
+    return float(np.mean(xs)) if xs else None
+
+
+def _curves(out: str, houses, method: str, key: str) -> list[list[float]]:
+    """Per house: the metric over the exploration stage's updates."""
+    res = []
+    for h in houses:
+        path = os.path.join(out, f"house_{h}", method, "metrics.jsonl")
+        if os.path.exists(path):
+            rows = [json.loads(line) for line in open(path)]
+            res.append([r[key] for r in rows if r["stage"] == "explore" and key in r])
+    return res
+
+
+def _avg_curve(curves):
+    if not curves or not all(curves):
+        return []
+    n = min(len(c) for c in curves)
+    return [float(np.mean([c[i] for c in curves])) for i in range(n)]
+
+
+def write_report(out: str, cfg: Config, results: dict) -> dict:
+    houses = list(results)
+    table = {}
+    for metric in ("spl", "success"):
+        table[metric] = {m: {h: results[h].get(m, {}).get(metric) for h in houses} for m in NAV_ROWS}
+        for m in NAV_ROWS:
+            table[metric][m]["mean"] = _mean(table[metric][m][h] for h in houses)
+    coverage = {m: {h: results[h].get(m, {}).get("coverage_m2") for h in houses} for m in EXPLORE_ROWS}
+    for m in EXPLORE_ROWS:
+        coverage[m]["mean"] = _mean(coverage[m][h] for h in houses)
+    breakdown = {}
+    for m in NAV_ROWS:
+        goals = [g for h in houses for g in results[h].get(m, {}).get("goals", [])]
+        breakdown[m] = goals
+    curves = {m: _avg_curve(_curves(out, houses, m, "episode/coverage_m2")) for m in EXPLORE_ROWS}
+    ablation = {"discrete (ours)": {"reward": _avg_curve(_curves(out, houses, "ours_dense", "reward/curiosity")),
+                                    "coverage": curves.get("ours_dense", [])},
+                "continuous (EC)": {"reward": _avg_curve(_curves(out, houses, "ec", "reward/ec")),
+                                    "coverage": curves.get("ec", [])}}
+    st = cfg.stages
+    report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
+              "eval_goals": st.eval_goals, "explore_updates": st.explore_updates,
+              "navigate_updates": st.navigate_updates, "table": table, "coverage_m2": coverage,
+              "coverage_curves": curves, "ablation": ablation,
+              "per_goal": breakdown}
+    atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
+    figs = _plots(out, report)
+    atomic_write_text(os.path.join(out, "report.md"), _markdown(report, figs))
+    return report
+
+
+def _fmt(v, pct=True):
+    return "—" if v is None else (f"{100 * v:.1f}" if pct else f"{v:.1f}")
+
+
+def _markdown(r: dict, figs: list[str]) -> str:
+    houses = r["houses"]
+    head = "| | " + " | ".join(f"house {h}" for h in houses) + " | Mean |\n|---|" + "---|" * (len(houses) + 1) + "\n"
+    lines = [f"# selfnav reproduction report ({r['preset']} preset)", "",
+             f"Houses {', '.join(houses)}; {r['eval_goals']} eval goals per house; each navigation episode: "
+             f"{r['explore_steps']} exploration steps then {r['nav_steps']} navigation steps (goal switching on "
+             f"success within 1 m); {r['explore_updates']} exploration and {r['navigate_updates']} navigation PPO "
+             "updates per method.", ""]
+    for metric, title in (("spl", "SPL (%)"), ("success", "Success rate (%)")):
+        lines += [f"## {title}", "", head.rstrip("\n")]
+        for m in NAV_ROWS:
+            row = r["table"][metric][m]
+            lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[h]) for h in houses) + f" | {_fmt(row['mean'])} |")
+        lines.append("")
+    lines += ["## Exploration coverage (m², after the exploration episode)", "", head.rstrip("\n")]
+    for m in EXPLORE_ROWS:
+        row = r["coverage_m2"][m]
+        lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[h], False) for h in houses) +
+                     f" | {_fmt(row['mean'], False)} |")
+    lines += [""] + [f"![{f}]({f})" for f in figs] + [""]
+    return "\n".join(lines)
+
+
+def _plots(out: str, r: dict) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from evaluation.metrics import DISTANCE_BUCKETS, breakdown
+
+    files = []
+    goals = r["per_goal"]
+    fig, ax = plt.subplots(1, 3, figsize=(13, 3.6))
+    ref = next((goals[m] for m in ("ours_dense", "random") if goals.get(m)), [])
+    ax[0].hist([g["shortest_m"] for g in ref], bins=12, color="#777")
+    ax[0].set(title="start-goal shortest distance", xlabel="m", ylabel="goals")
+    for m in NAV_ROWS:
+        if not goals.get(m):
+            continue
+        b = breakdown([g["success"] for g in goals[m]], [g["shortest_m"] for g in goals[m]],
+                      [g["walked_m"] for g in goals[m]])
+        xs = [f"{int(x['from_m'])}-" + (f"{int(x['to_m'])}" if x["to_m"] else "") for x in b]
+        ax[1].plot(xs, [np.nan if x["spl"] is None else x["spl"] for x in b], marker="o", label=LABELS[m])
+        ax[2].plot(xs, [np.nan if x["success"] is None else x["success"] for x in b], marker="o", label=LABELS[m])
+    ax[1].set(title="SPL by distance (m)", ylim=(0, 1))
+    ax[2].set(title="success by distance (m)", ylim=(0, 1))
+    ax[2].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "navigation_by_distance.png"), dpi=110)
+    plt.close(fig)
+    files.append("navigation_by_distance.png")
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for m, c in r["coverage_curves"].items():
+        if c:
+            ax.plot(range(1, len(c) + 1), c, label=LABELS[m])
+    ax.set(title="exploration coverage during training", xlabel="PPO update", ylabel="coverage (m²)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "coverage_curves.png"), dpi=110)
+    plt.close(fig)
+    files.append("coverage_curves.png")
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
+    for name, d in r["ablation"].items():
+        if d["reward"]:
+            ax[0].plot(range(1, len(d["reward"]) + 1), d["reward"], label=name)
+        if d["coverage"]:
+            ax[1].plot(range(1, len(d["coverage"]) + 1), d["coverage"], label=name)
+    ax[0].set(title="intrinsic reward per episode", xlabel="PPO update")
+    ax[1].set(title="coverage (m²)", xlabel="PPO update")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "ablation_bonus.png"), dpi=110)
+    plt.close(fig)
+    files.append("ablation_bonus.png")
+    return files

@@ -1,0 +1,122 @@
+"""`selfnav reproduce`: train and evaluate every method on every house with one pipeline, then write the report.
+
+Methods (each a run of `selfnav train` with config overrides; later methods start from ours' earlier stages so
+that the stage they differ in is compared on the same footing):
+
+    ours_dense          stages 1-3, navigation rewarded by sparse + dense (ours)
+    ours_sparse         ours' R and exploration; navigation rewarded by sparse only
+    supervised_nav      ours' R and exploration; feed-forward goal policy rewarded 10 within 1 m of eval goals
+    ec                  ours' R; exploration without memory attention, continuous bonus alpha (beta - s)
+    no_memory           ours' R; exploration without memory attention, our discrete bonus (ablation)
+    supervised_explore  ours' R; our exploration policy rewarded +1 per new 1 m cell (topline)
+    random              uniformly random actions (no training)
+
+Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+from agent.config import Config, apply_overrides, preset as make_preset
+from evaluation.agents import PolicyAgent, RandomAgent
+from evaluation.run_eval import evaluate
+from learner.checkpoint import atomic_write_text
+
+NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "random")
+EXPLORE_METHODS = ("ours_dense", "ec", "no_memory", "supervised_explore")
+METHODS = {
+    "ours_dense": ({}, None),
+    "ours_sparse": ({"stages.navigate_rewards": ["sparse_nav"]}, ("stage_navigate", "navigate")),
+    "supervised_nav": ({"stages.navigate_policy": "ff", "stages.navigate_rewards": ["oracle_goal"],
+                        "stages.nav_goals": "evalset"}, ("stage_navigate", "navigate")),
+    "ec": ({"stages.explore_policy": "nomem", "stages.explore_reward": "ec", "stages.navigate_updates": 0},
+           ("stage_explore", "explore")),
+    "no_memory": ({"stages.explore_policy": "nomem", "stages.navigate_updates": 0}, ("stage_explore", "explore")),
+    "supervised_explore": ({"stages.explore_reward": "oracle_coverage", "stages.navigate_updates": 0},
+                           ("stage_explore", "explore")),
+}
+
+
+def method_config(base: Config, overrides: dict) -> Config:
+    return apply_overrides(base, _override_args(overrides)[1::2])
+
+
+def _override_args(overrides: dict) -> list[str]:
+    out = []
+    for path, v in overrides.items():
+        out += ["--set", f"{path}={json.dumps(v)}"]
+    return out
+
+
+def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
+                 extra_overrides: list[str], log) -> str:
+    run = os.path.join(folder, name)
+    if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
+        log(f"{name}: finished run found, reused")
+        return run
+    overrides, init = METHODS[name]
+    init_arg = None
+    if init is not None:
+        init_arg = (os.path.join(folder, "ours_dense", "checkpoints", f"{init[0]}.pt"), init[1])
+    resume = os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))
+    log(f"{name}: training ({mode}{', resuming' if resume else ''})")
+    if mode == "debug":
+        from deploy.runtime import run_debug
+
+        cfg = method_config(base, overrides)
+        run_debug(cfg, house, run, n_actors=actors, resume=resume, progress=False, quiet=True, init=init_arg)
+    else:
+        from deploy.runtime import launch
+
+        args = ["--preset", preset_name, "--house", str(house), *extra_overrides, *_override_args(overrides)]
+        rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg)
+        if rc != 0:
+            raise RuntimeError(f"{name}: training exited with {rc} (see {run}/log.txt)")
+    return run
+
+
+def evaluate_house(folder: str, house, base: Config, log, quiet: bool) -> dict:
+    es_path = os.path.join(folder, "evalset.npz")
+    results = {}
+    for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
+        out = os.path.join(folder, name, "eval.json") if name != "random" else os.path.join(folder, "random.json")
+        if os.path.exists(out):
+            with open(out) as f:
+                results[name] = json.load(f)
+            continue
+        if name == "random":
+            agent, cfg = RandomAgent(0), base
+        else:
+            agent = PolicyAgent.from_run(os.path.join(folder, name))
+            agent.name, cfg = name, agent.cfg
+        log(f"{name}: evaluating")
+        # exploration-only runs are measured by coverage alone
+        res = evaluate(agent, cfg, house, es_path, quiet=quiet, navigate=name in NAV_METHODS)
+        os.makedirs(os.path.dirname(out), exist_ok=True)
+        atomic_write_text(out, json.dumps(res, indent=1))
+        results[name] = res
+    return results
+
+
+def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", actors: int = 2,
+              overrides: list[str] | None = None, quiet: bool = False) -> dict:
+    from deploy.runtime import make_log
+    from evaluation.report import write_report
+
+    os.makedirs(out, exist_ok=True)
+    log = make_log(out, quiet)
+    base = make_preset(preset_name)
+    if overrides:
+        base = apply_overrides(base, overrides)
+    all_results = {}
+    for house in houses:
+        folder = os.path.join(out, f"house_{house}")
+        os.makedirs(folder, exist_ok=True)
+        for name in METHODS:
+            train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log)
+        all_results[str(house)] = evaluate_house(folder, house, base, log, quiet)
+    report = write_report(out, base, all_results)
+    log(f"report written to {os.path.join(out, 'report.md')}")
+    return report
