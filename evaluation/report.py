@@ -11,9 +11,9 @@ import numpy as np
 from agent.config import Config
 from learner.checkpoint import atomic_write_text
 
-NAV_ROWS = ("random", "supervised_nav", "ours_sparse", "ours_dense")
+NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
 EXPLORE_ROWS = ("ec", "no_memory", "ours_dense", "supervised_explore")
-LABELS = {"ours_dense": "Ours-dense", "ours_sparse": "Ours-sparse", "supervised_nav": "Supervised", "random": "Random",
+LABELS = {"sptm": "SPTM", "ours_dense": "Ours-dense", "ours_sparse": "Ours-sparse", "supervised_nav": "Supervised", "random": "Random",
           "ec": "EC", "no_memory": "No memory (discrete)", "supervised_explore": "Supervised (oracle)"}
 
 

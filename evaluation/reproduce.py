@@ -9,6 +9,7 @@ that the stage they differ in is compared on the same footing):
     ec                  ours' R; exploration without memory attention, continuous bonus alpha (beta - s)
     no_memory           ours' R; exploration without memory attention, our discrete bonus (ablation)
     supervised_explore  ours' R; our exploration policy rewarded +1 per new 1 m cell (topline)
+    sptm                ours' R; a locomotion network trained on random walks; graph from random exploration
     random              uniformly random actions (no training)
 
 Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again.
@@ -24,7 +25,7 @@ from evaluation.agents import PolicyAgent, RandomAgent
 from evaluation.run_eval import evaluate
 from learner.checkpoint import atomic_write_text
 
-NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "random")
+NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
 EXPLORE_METHODS = ("ours_dense", "ec", "no_memory", "supervised_explore")
 METHODS = {
     "ours_dense": ({}, None),
@@ -81,13 +82,17 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool) -> dict:
     es_path = os.path.join(folder, "evalset.npz")
     results = {}
     for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
-        out = os.path.join(folder, name, "eval.json") if name != "random" else os.path.join(folder, "random.json")
+        out = os.path.join(folder, name if name != "random" else "random", "eval.json")
         if os.path.exists(out):
             with open(out) as f:
                 results[name] = json.load(f)
             continue
         if name == "random":
             agent, cfg = RandomAgent(0), base
+        elif name == "sptm":
+            from evaluation.sptm import load_sptm
+
+            agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt")), base
         else:
             agent = PolicyAgent.from_run(os.path.join(folder, name))
             agent.name, cfg = name, agent.cfg
@@ -116,6 +121,11 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         os.makedirs(folder, exist_ok=True)
         for name in METHODS:
             train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log)
+        from evaluation.sptm import train_sptm_job
+
+        log("sptm: training the locomotion network")
+        train_sptm_job(house, base, os.path.join(folder, "ours_dense", "checkpoints", "stage_explore.pt"),
+                       os.path.join(folder, "sptm"), quiet=quiet)
         all_results[str(house)] = evaluate_house(folder, house, base, log, quiet)
     report = write_report(out, base, all_results)
     log(f"report written to {os.path.join(out, 'report.md')}")

@@ -109,3 +109,17 @@ def test_corrupt_eval_set_rejected(tmp_path):
     p.write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="not a selfnav eval set"):
         EvalSet.load(str(p))
+
+
+def test_sptm_graph_and_locomotion_pairs():
+    from evaluation.sptm import build_graph, locomotion_pairs
+
+    probs = np.full((6, 6), 0.1)
+    probs[0, 5] = probs[5, 0] = 0.99  # a loop closure between the first and last frame
+    probs[1, 4] = 0.99  # one-sided: R must agree both ways
+    g = build_graph(probs, shortcut=0.95, min_gap=3).toarray()
+    assert g[0, 1] and g[1, 0] and g[4, 5]  # temporal edges
+    assert g[0, 5] and g[5, 0] and not g[1, 4]
+    p = locomotion_pairs(np.array([0, 1, 2, 0, 1, 2, 0, 1, 2, 0]), k_max=3, n=50, rng=np.random.default_rng(0))
+    assert ((p[:, 1] - p[:, 0] >= 1) & (p[:, 1] - p[:, 0] <= 3)).all()
+    assert (p[:, 2] == np.array([0, 1, 2, 0, 1, 2, 0, 1, 2, 0])[p[:, 0]]).all()

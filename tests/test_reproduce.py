@@ -15,7 +15,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert all(rep["coverage_m2"][m]["1"] > 0 for m in EXPLORE_ROWS)
     assert all(rep["coverage_curves"][m] for m in EXPLORE_ROWS)
     md = open(os.path.join(out, "report.md")).read()
-    for label in ("Random", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory"):
+    for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory"):
         assert label in md
     for png in ("navigation_by_distance.png", "coverage_curves.png", "ablation_bonus.png"):
         assert os.path.getsize(os.path.join(out, png)) > 1000
