@@ -171,15 +171,27 @@ def cmd_learner(a) -> int:
     from deploy.runtime import run_learner
 
     torch.set_num_threads(a.threads)
+    from protocol.transport import ZenohSettings
+
+    listen = [] if a.listen in ("", "none") else [a.listen]
+    mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
+    settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [])
     core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
-                       progress=not a.no_progress, init=_init(a))
+                       progress=not a.no_progress, init=_init(a), settings=settings)
     return 0 if core.stage == "done" else 3
 
 
 def cmd_actor(a) -> int:
     from deploy.runtime import run_actor
 
-    run_actor(_config(a), a.house, a.run, a.id, a.connect, seed=a.seed)
+    import re
+    import socket
+
+    ident = a.id if a.id != "auto" else re.sub(r"[^A-Za-z0-9_.-]", "-", socket.gethostname())
+    from protocol.transport import ZenohSettings
+
+    run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
+              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]))
     return 0
 
 
@@ -286,7 +298,11 @@ def build_parser() -> argparse.ArgumentParser:
     _cfg_args(le)
     le.add_argument("--out", required=True)
     le.add_argument("--run", default="run")
-    le.add_argument("--listen", default="tcp/127.0.0.1:7447", help="endpoint to listen on (default loopback:7447)")
+    le.add_argument("--listen", default="tcp/127.0.0.1:7447",
+                    help="endpoint to listen on (default tcp/127.0.0.1:7447; 'none' to only connect)")
+    le.add_argument("--connect", action="append", default=None, help="router endpoint(s) to connect to")
+    le.add_argument("--zenoh-mode", choices=("peer", "client"), default=None,
+                    help="peer (default when listening) or client (default with --listen none: via a router)")
     le.add_argument("--resume", action="store_true")
     le.add_argument("--seed", type=int, default=0)
     le.add_argument("--threads", type=int, default=1)
@@ -297,9 +313,11 @@ def build_parser() -> argparse.ArgumentParser:
     ac = sub.add_parser("actor", help="an actor process: simulates envs and streams trajectories to the learner")
     _cfg_args(ac)
     ac.add_argument("--run", default="run")
-    ac.add_argument("--id", default="a0", help="actor id (letters, digits, _ - .)")
+    ac.add_argument("--id", default="a0", help="actor id (letters, digits, _ - .); 'auto' uses the host name")
     ac.add_argument("--connect", default="tcp/127.0.0.1:7447", help="learner or router endpoint")
     ac.add_argument("--seed", type=int, default=1)
+    ac.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
+                    help="peer (default: straight to the learner) or client (through a router)")
     ac.set_defaults(fn=cmd_actor)
 
     ro = sub.add_parser("router", help="run a Zenoh router from Python (for a router topology)")

@@ -88,3 +88,28 @@ def test_resume_restores_counters_and_weights(tmp_path):
     done = run_debug(cfg, 1, out, progress=False, quiet=True, resume=True)
     assert done.stage == "done" and done.counters["updates_explore"] == 2
     assert done.counters["env_steps"] > stopped.counters["env_steps"]
+
+
+def test_router_topology_as_in_compose(tmp_path):
+    """The compose layout without Docker: a Python Zenoh router; learner and actor both connect to it."""
+    from deploy.runtime import free_endpoint
+
+    ep = free_endpoint()
+    py = [sys.executable, "-m", "deploy.cli"]
+    common = ["--preset", "tiny", "--house", "1", "--run", "routed"]
+    router = subprocess.Popen(py + ["router", "--listen", ep], stderr=subprocess.DEVNULL)
+    actor = learner = None
+    try:
+        learner = subprocess.Popen(py + ["learner", *common, "--out", str(tmp_path), "--listen", "none", "--connect",
+                                         ep, "--no-progress"], stderr=subprocess.PIPE, text=True)
+        actor = subprocess.Popen(py + ["actor", *common, "--id", "auto", "--connect", ep,
+                                       "--zenoh-mode", "client"], stderr=subprocess.DEVNULL)
+        _, err = learner.communicate(timeout=150)
+        assert learner.returncode == 0, err[-2000:]
+        assert actor.wait(timeout=60) == 0
+        assert "-> done" in open(tmp_path / "log.txt").read()
+    finally:
+        for p in (learner, actor, router):
+            if p is not None and p.poll() is None:
+                p.terminate()
+                p.wait(timeout=20)
