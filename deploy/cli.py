@@ -246,6 +246,56 @@ def cmd_reproduce(a) -> int:
     return 0
 
 
+def cmd_dashboard(a) -> int:
+    import time
+
+    from dashboards.rerun_view import record_run
+
+    res = record_run(a.run, out_rrd=a.out, steps=a.steps, serve=a.serve)
+    print(json.dumps(res))
+    if a.serve:
+        print("serving the Rerun web viewer on 127.0.0.1; Ctrl-C to stop", file=sys.stderr)
+        try:
+            while True:
+                time.sleep(1)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def cmd_record(a) -> int:
+    import time
+
+    from dashboards.mcap_record import WireRecorder
+    from protocol.transport import ZenohSettings, ZenohTransport
+
+    t = ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]))
+    rec = WireRecorder(a.out)
+    rec.attach(t, a.run)
+    print(f"recording selfnav/{a.run}/** to {a.out}; Ctrl-C to stop", file=sys.stderr)
+    t0 = time.monotonic()
+    try:
+        while a.seconds is None or time.monotonic() - t0 < a.seconds:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    t.close()
+    rec.close()
+    print(json.dumps({"out": a.out, "messages": sum(rec.counts.values()), "invalid": rec.invalid}))
+    return 0
+
+
+def cmd_replay(a) -> int:
+    from dashboards.mcap_record import summarize
+
+    try:
+        res = summarize(a.file)
+    except Exception as e:
+        raise SystemExit(f"{a.file}: not a valid selfnav recording: {e}")
+    print(json.dumps(res, indent=1) if a.json else f"{res['messages']} messages: {res['by_type']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="selfnav", description="Self-supervised visual navigation in generated "
                                  "PyBullet houses (Mezghani et al.): houses, training, evaluation, benchmarks.")
@@ -344,6 +394,26 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE")
     rp.add_argument("--threads", type=int, default=2)
     rp.set_defaults(fn=cmd_reproduce)
+
+    db = sub.add_parser("dashboard", help="a Rerun recording of a run: training curves, the map, one episode of "
+                        "the trained agent with its path, SMB entries and memory graph")
+    db.add_argument("run", help="a finished run folder")
+    db.add_argument("--out", default=None, help="write the recording to this .rrd file")
+    db.add_argument("--serve", action="store_true", help="serve it live in the Rerun web viewer")
+    db.add_argument("--steps", type=int, default=None, help="episode steps (default: the preset's exploration)")
+    db.set_defaults(fn=cmd_dashboard)
+
+    rc = sub.add_parser("record", help="record a live run's wire traffic to MCAP (one channel per key)")
+    rc.add_argument("--run", default="run")
+    rc.add_argument("--connect", default="tcp/127.0.0.1:7447", help="learner or router endpoint")
+    rc.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer")
+    rc.add_argument("--out", required=True, help="MCAP file")
+    rc.add_argument("--seconds", type=float, default=None, help="stop after this long (default: Ctrl-C)")
+    rc.set_defaults(fn=cmd_record)
+    rp2 = sub.add_parser("replay", help="read an MCAP recording back, validating every message")
+    rp2.add_argument("file")
+    rp2.add_argument("--json", action="store_true")
+    rp2.set_defaults(fn=cmd_replay)
 
     bench = sub.add_parser("bench", help="benchmarks that print ratios").add_subparsers(dest="sub", required=True,
                                                                                         metavar="TARGET")

@@ -102,9 +102,10 @@ def _learner_core(cfg, out, run, seed, resume, log, init=None):
 
 def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
               run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None,
-              init=None):
+              init=None, record: str | None = None):
     """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
-    run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests)."""
+    run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests);
+    record: an MCAP file that receives all the wire traffic."""
     from actors.core import ActorCore
 
     prepare_run_folder(out, cfg, house, resume)
@@ -115,6 +116,12 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
     actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i),
                           threaded_send=False, log=log) for i in range(n_actors)]
+    recorder = None
+    if record:
+        from dashboards.mcap_record import WireRecorder
+
+        recorder = WireRecorder(record)
+        recorder.attach(InProcTransport(bus), run)
     learner._publish(core.current_weights() + [core.control()])
     if inject is not None:
         inject(InProcTransport(bus))
@@ -133,6 +140,8 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     finally:
         bar.close()
         core.dropped = dict(learner.drops.counts)
+        if recorder is not None:
+            recorder.close()
     for a in actors:
         a.tick()  # they receive the stop
     core.save_checkpoint(tag="final")

@@ -113,3 +113,38 @@ def test_router_topology_as_in_compose(tmp_path):
             if p is not None and p.poll() is None:
                 p.terminate()
                 p.wait(timeout=20)
+
+
+def test_rerun_recording_of_a_run_verifies(tmp_path):
+    from dashboards.rerun_view import record_run
+
+    cfg = preset("tiny")
+    run = str(tmp_path / "run")
+    run_debug(cfg, 1, run, progress=False, quiet=True)
+    rrd = str(tmp_path / "run.rrd")
+    res = record_run(run, out_rrd=rrd)
+    assert res["metrics_rows"] == 3 and res["steps"] == cfg.stages.nav_explore_steps and res["smb_entries"] >= 1
+    rerun_bin = os.path.join(os.path.dirname(sys.executable), "rerun")
+    proc = subprocess.run([rerun_bin, "rrd", "verify", rrd], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+def test_mcap_records_the_wire_and_replays(tmp_path):
+    from dashboards.mcap_record import replay_into, summarize
+
+    cfg = preset("tiny")
+    path = str(tmp_path / "wire.mcap")
+    core = run_debug(cfg, 1, str(tmp_path / "run"), progress=False, quiet=True, record=path)
+    s = summarize(path)
+    assert s["by_type"]["walk"] > 0 and s["by_type"]["traj"] > 0 and s["by_type"]["weights"] >= 3
+    assert s["by_type"].get("control", 0) >= 1
+    # replaying the recorded stage-1 walks gives a fresh learner exactly the steps the live one received
+    fresh = LearnerCore(cfg, "debug", str(tmp_path / "replay"), log=lambda s: None)
+    replay_into(path, fresh)
+    assert len(fresh.walks) == cfg.rnet.n_walks
+    assert sum(len(w) for w in fresh.walks) == cfg.rnet.n_walks * cfg.rnet.walk_len
+    assert core.counters["env_steps"] >= fresh.counters["env_steps"] > 0
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(open(path, "rb").read()[:200])
+    proc = subprocess.run([sys.executable, "-m", "deploy.cli", "replay", str(bad)], capture_output=True, text=True)
+    assert proc.returncode != 0 and "not a valid selfnav recording" in proc.stderr
