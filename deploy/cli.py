@@ -355,7 +355,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="peer (default when listening) or client (default with --listen none: via a router)")
     le.add_argument("--resume", action="store_true")
     le.add_argument("--seed", type=int, default=0)
-    le.add_argument("--threads", type=int, default=1)
+    le.add_argument("--threads", type=int, default=2, help="torch threads (default 2: R trains while actors wait)")
     le.add_argument("--no-progress", action="store_true")
     _init_args(le)
     le.set_defaults(fn=cmd_learner)
