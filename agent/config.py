@@ -242,7 +242,7 @@ def preset(name: str) -> Config:
         return Config(
             preset="cpu",
             env=EnvConfig(width=64, height=64, n_rooms=5),
-            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=4, walk_len=5000, pairs_per_walk=20_000, epochs=4,
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=8, walk_len=5000, pairs_per_walk=20_000, epochs=3,
                             lr=0.05),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
