@@ -1,0 +1,46 @@
+"""The actor core on its own: stage gating, chunk contents, reward timing, memory carried once per episode."""
+
+import numpy as np
+
+from actors.core import SRC, ActorCore
+from agent.config import preset
+from agent.models import build_models, to_arrays
+from protocol.codec import Message, decode, encode, weights_checksum
+
+
+def _weights(models, name, version=0):
+    arrays = to_arrays(models[name])
+    return Message("weights", {"run": "r", "model": name, "version": version, "checksum": weights_checksum(arrays)},
+                   arrays)
+
+
+def test_explore_chunks_reward_timing_and_memory():
+    cfg = preset("tiny")
+    cfg.ppo.episode_len, cfg.runtime.chunk_len = 25, 10
+    core = ActorCore(cfg, 1, "r", "a0", seed=0)
+    core.apply(Message("control", {"run": "r", "stage": "explore", "command": "run", "seq": 1, "versions": {}}))
+    assert not core.ready() and core.collect() == []  # no weights yet
+    models = build_models(cfg)
+    for name in ("rnet", "explore"):
+        core.apply(decode(encode(_weights(models, name))))
+    assert core.ready()
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks += core.collect()
+    assert [len(c.arrays["actions"]) for c in chunks] == [10, 10, 5]
+    assert [c.meta["chunk"] for c in chunks] == [0, 1, 2]
+    assert all("mem" not in c.arrays for c in chunks[:-1])  # the memory travels once, with the last chunk
+    last = chunks[-1]
+    mem_step = last.arrays["mem_step"]
+    assert mem_step[0] == 0  # x_0 enters at step 0
+    t = np.concatenate([c.arrays["t"] for c in chunks])
+    assert list(t) == list(range(25))
+    cur = np.concatenate([c.arrays["rewards"][:, SRC["curiosity"]] for c in chunks])
+    # the curiosity reward of step t is paid on arriving at x_{t+1}: exactly when an entry was inserted at t + 1
+    inserted_at = set(int(s) for s in mem_step[1:])
+    assert [t_ for t_ in range(25) if cur[t_] > 0] == sorted(s - 1 for s in inserted_at)
+    assert last.arrays["dones"][-1] and not np.concatenate([c.arrays["dones"] for c in chunks])[:-1].any()
+    stats = last.meta["episode_stats"]
+    assert stats["memory_size"] == len(mem_step) and stats["coverage_m2"] >= 1
+    for c in chunks:
+        decode(encode(c))  # every chunk is a valid wire message
