@@ -14,7 +14,7 @@ import torch
 
 from actors.geometry import Coverage
 from agent.config import Config
-from agent.memory import SceneMemory
+from agent.memory import SceneMemory, memory_batch
 from agent.models import build_models, load_arrays
 from agent.rewards import (DenseNavTracker, curiosity_reward, ec_reward, oracle_coverage_reward, oracle_goal_reward,
                            sparse_nav_reward)
@@ -206,14 +206,7 @@ class ActorCore:
         """Batched policy step over all envs, each seeing its own M_{t-1} (padded)."""
         obs = torch.from_numpy(np.stack([s.obs for s in self.slots]))[:, None]  # [E, 1, H, W, 3]
         t = torch.tensor([[s.t] for s in self.slots])
-        J = max(1, max(s.memory.size for s in self.slots))
-        D = self.models["rnet"].feat_dim
-        mem = torch.zeros(len(self.slots), J, D)
-        mem_step = torch.full((len(self.slots), J), -1, dtype=torch.long)
-        for i, s in enumerate(self.slots):
-            n = s.memory.size
-            mem[i, :n] = s.memory.feats[:n]
-            mem_step[i, :n] = torch.from_numpy(s.memory.steps[:n])
+        mem, mem_step = memory_batch([s.memory for s in self.slots])
         goal = None
         if nav_phase:
             goal = torch.from_numpy(np.stack([s.goal_images[-1] for s in self.slots]))[:, None]

@@ -135,3 +135,15 @@ class SceneMemory:
     def export(self) -> tuple[np.ndarray, np.ndarray]:
         """The episode's memory for the learner: features [J, D] float32 and insertion steps [J] int64."""
         return self.feats[: self.size].numpy().copy(), self.steps[: self.size].copy()
+
+
+def memory_batch(memories: list[SceneMemory]) -> tuple[torch.Tensor, torch.Tensor]:
+    """Several SMBs as one padded batch for the policies: features [E, J, D] and insertion steps [E, J] (-1 pads)."""
+    J = max(1, max(m.size for m in memories))
+    D = memories[0].feats.shape[1]
+    mem = torch.zeros(len(memories), J, D)
+    mem_step = torch.full((len(memories), J), -1, dtype=torch.long)
+    for i, m in enumerate(memories):
+        mem[i, : m.size] = m.feats[: m.size]
+        mem_step[i, : m.size] = torch.from_numpy(m.steps[: m.size])
+    return mem, mem_step

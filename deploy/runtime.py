@@ -122,7 +122,7 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
 
         recorder = WireRecorder(record)
         recorder.attach(InProcTransport(bus), run)
-    learner._publish(core.current_weights() + [core.control()])
+    learner.publish(core.current_weights() + [core.control()])
     if inject is not None:
         inject(InProcTransport(bus))
     try:
@@ -169,7 +169,7 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
         bar.close()
         core.save_checkpoint(tag="final" if core.stage == "done" else None)
         for _ in range(3):  # tell the actors
-            worker._publish([core.control()])
+            worker.publish([core.control()])
             time.sleep(0.05)
         transport.close()
     return core

@@ -13,7 +13,7 @@ import time
 from collections import deque
 
 from protocol import keys
-from protocol.codec import ProtocolError, decode, encode
+from protocol.codec import Message, ProtocolError, decode, encode
 
 
 class RateLimitedLog:
@@ -148,8 +148,6 @@ class ActorWorker:
             return
         sps = (self.core.steps_done - self._beat_steps) / (now - self._last_beat)
         self._last_beat, self._beat_steps = now, self.core.steps_done
-        from protocol.codec import Message
-
         values = {"steps_per_s": round(sps, 2), "queue_depth": self.sender.depth(), "dropped": self.sender.dropped,
                   "steps": self.core.steps_done, "stage": self.core.stage, "invalid": self.drops.counts.get("invalid", 0)}
         self.sender.send(keys.stats(self.core.run, "actor", self.core.id),
@@ -192,7 +190,7 @@ class LearnerWorker:
         if who.startswith("actor/"):
             self.joined.put((who, joined))
 
-    def _publish(self, msgs):
+    def publish(self, msgs):
         for m in msgs:
             if m.type == "weights":
                 self.t.put(keys.weights(self.core.run, m.meta["model"]), encode(m))
@@ -204,22 +202,22 @@ class LearnerWorker:
             who, up = self.joined.get()
             self.log(f"{who} {'joined' if up else 'left'}")
             if up:  # a newcomer needs the current weights and stage
-                self._publish(self.core.current_weights() + [self.core.control()])
+                self.publish(self.core.current_weights() + [self.core.control()])
         for _, msg in self.stats_inbox.drain():
             self.actors[msg.meta["id"]] = msg.meta["values"]
         for _, msg in self.inbox.drain(wait):
             self.core.handle(msg)
         out = self.core.step()
-        self._publish(out)
+        self.publish(out)
         now = time.monotonic()
         if now - self._last_control >= self.control_every_s:
             self._last_control = now
-            self._publish([self.core.control()])
+            self.publish([self.core.control()])
         if self.progress is not None:
             self.progress(self)
 
     def run(self, stop: threading.Event | None = None):
-        self._publish(self.core.current_weights() + [self.core.control()])
+        self.publish(self.core.current_weights() + [self.core.control()])
         while self.core.stage != "done" and not (stop and stop.is_set()):
             self.poll(wait=0.05)
-        self._publish([self.core.control()])
+        self.publish([self.core.control()])

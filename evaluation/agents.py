@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from agent.config import Config
-from agent.memory import SceneMemory
+from agent.memory import SceneMemory, memory_batch
 from agent.models import build_models
 
 
@@ -64,9 +64,7 @@ class PolicyAgent:
         x = torch.from_numpy(np.ascontiguousarray(obs))[None]
         g = self.models["rnet"].embed(x)[0]
         self.memory.step(g, obs, t)
-        feats, steps = self.memory.export()
-        mem = torch.from_numpy(feats)[None] if len(feats) else torch.zeros(1, 1, g.shape[0])
-        mem_step = torch.from_numpy(steps)[None] if len(steps) else torch.full((1, 1), -1, dtype=torch.long)
+        mem, mem_step = memory_batch([self.memory])
         policy = self.models["navigate" if goal_view is not None else "explore"]
         goal = None if goal_view is None else torch.from_numpy(np.ascontiguousarray(goal_view))[None, None]
         logits, _ = policy(x[None], torch.tensor([[t]]), mem, mem_step, goal)
