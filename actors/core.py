@@ -45,6 +45,8 @@ class _EnvSlot:
     mem_states: list = field(default_factory=list)
     """Ground-truth body state of each SMB entry: for oracle rewards and metrics only, never for the agent."""
     prev: tuple | None = None
+    path: list = field(default_factory=list)
+    """Ground-truth (x, y) of this episode, for dashboards only."""
     info: dict | None = None
     pose: np.ndarray | None = None
 
@@ -144,7 +146,7 @@ class ActorCore:
         s.memory.reset()
         s.coverage = Coverage(s.env.unwrapped.geometry)
         s.coverage.visit(s.env.unwrapped.state)
-        s.goal, s.goal_images, s.mem_states = None, [], []
+        s.goal, s.goal_images, s.mem_states, s.path = None, [], [], []
         s.dense.reset()
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}
         s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0)
@@ -185,6 +187,7 @@ class ActorCore:
             g_new = self._embed_all(new_obs)
             for i, s in enumerate(self.slots):
                 s.t += 1
+                s.path.append((s.env.unwrapped.state.x, s.env.unwrapped.state.y))
                 rewards, reached = self._rewards(s, g_new[i], nav_phase)
                 s.g = g_new[i]
                 if nav_phase or self.stage == "explore":

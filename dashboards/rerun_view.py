@@ -93,4 +93,6 @@ def record_run(run: str, out_rrd: str | None = None, steps: int | None = None, s
     ep = log_episode(rec, env, agent, steps or agent.cfg.stages.nav_explore_steps)
     env.close()
     rec.flush()
+    if not serve:
+        rec.disconnect()  # finalise the .rrd
     return {"metrics_rows": n, **ep, "rrd": out_rrd}

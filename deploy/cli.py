@@ -140,6 +140,12 @@ def _init(a):
     return (a.init_from, a.init_stage)
 
 
+def _rerun_arg(p):
+    p.add_argument("--rerun", default=None, metavar="TARGET",
+                   help="live Rerun logging: a rerun+http:// URL of a viewer (e.g. from `rerun --serve-web --bind "
+                   "127.0.0.1`), or a .rrd file (debug mode)")
+
+
 def _init_args(p):
     p.add_argument("--init-from", default=None, metavar="CHECKPOINT",
                    help="start from another run's checkpoint (its R, and its exploration policy for navigate)")
@@ -156,11 +162,11 @@ def cmd_train(a) -> int:
     if a.mode == "debug":
         torch.set_num_threads(a.threads)
         core = run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
-                         progress=not a.no_progress, init=_init(a))
+                         progress=not a.no_progress, init=_init(a), rerun=a.rerun)
         print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
-                progress=not a.no_progress, init=_init(a))
+                progress=not a.no_progress, init=_init(a), rerun=a.rerun)
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -177,7 +183,7 @@ def cmd_learner(a) -> int:
     mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
     settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [])
     core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
-                       progress=not a.no_progress, init=_init(a), settings=settings)
+                       progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
     return 0 if core.stage == "done" else 3
 
 
@@ -191,7 +197,7 @@ def cmd_actor(a) -> int:
     from protocol.transport import ZenohSettings
 
     run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
-              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]))
+              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun)
     return 0
 
 
@@ -342,6 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--threads", type=int, default=2, help="torch threads in debug mode (default 2)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     _init_args(tr)
+    _rerun_arg(tr)
     tr.set_defaults(fn=cmd_train)
 
     le = sub.add_parser("learner", help="the learner process (started by `selfnav train`, or by hand/compose)")
@@ -358,6 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
     le.add_argument("--threads", type=int, default=2, help="torch threads (default 2: R trains while actors wait)")
     le.add_argument("--no-progress", action="store_true")
     _init_args(le)
+    _rerun_arg(le)
     le.set_defaults(fn=cmd_learner)
 
     ac = sub.add_parser("actor", help="an actor process: simulates envs and streams trajectories to the learner")
@@ -368,6 +376,7 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument("--seed", type=int, default=1)
     ac.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
                     help="peer (default: straight to the learner) or client (through a router)")
+    _rerun_arg(ac)
     ac.set_defaults(fn=cmd_actor)
 
     ro = sub.add_parser("router", help="run a Zenoh router from Python (for a router topology)")

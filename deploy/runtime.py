@@ -85,6 +85,14 @@ class Progress:
         self.bar.close()
 
 
+def _live(target, run, role):
+    if not target:
+        return None
+    from dashboards.live import LiveView
+
+    return LiveView(target, run, role)
+
+
 def _learner_core(cfg, out, run, seed, resume, log, init=None):
     """init: (checkpoint path, stage) to start from another run's earlier stages (ignored when resuming)."""
     from learner.core import LearnerCore
@@ -102,10 +110,10 @@ def _learner_core(cfg, out, run, seed, resume, log, init=None):
 
 def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
               run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None,
-              init=None, record: str | None = None):
+              init=None, record: str | None = None, rerun: str | None = None):
     """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
     run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests);
-    record: an MCAP file that receives all the wire traffic."""
+    record: an MCAP file that receives all the wire traffic; rerun: a live Rerun target (dashboards.live)."""
     from actors.core import ActorCore
 
     prepare_run_folder(out, cfg, house, resume)
@@ -113,9 +121,12 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     bus = InProcBus()
     core = _learner_core(cfg, out, run, seed, resume, log, init)
     bar = Progress(cfg, progress)
+    live = _live(rerun, run, "a0")
+    if live is not None:
+        core.on_row = live.metrics
     learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
     actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i),
-                          threaded_send=False, log=log) for i in range(n_actors)]
+                          threaded_send=False, log=log, live=live if i == 0 else None) for i in range(n_actors)]
     recorder = None
     if record:
         from dashboards.mcap_record import WireRecorder
@@ -142,6 +153,8 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
         core.dropped = dict(learner.drops.counts)
         if recorder is not None:
             recorder.close()
+        if live is not None:
+            live.close()
     for a in actors:
         a.tick()  # they receive the stop
     core.save_checkpoint(tag="final")
@@ -150,12 +163,15 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
 
 
 def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int = 0, resume: bool = False,
-                progress: bool = True, settings: ZenohSettings | None = None, init=None):
+                progress: bool = True, settings: ZenohSettings | None = None, init=None, rerun: str | None = None):
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out)
     settings = settings or ZenohSettings(listen=[listen])
     transport = ZenohTransport(settings)
     core = _learner_core(cfg, out, run, seed, resume, log, init)
+    live = _live(rerun, run, "learner")
+    if live is not None:
+        core.on_row = live.metrics
     bar = Progress(cfg, progress)
     log(f"learner listening on {settings.listen or settings.connect}, run {run!r}")
     stop = threading.Event()
@@ -176,7 +192,7 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
 
 
 def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: int = 0,
-              settings: ZenohSettings | None = None):
+              settings: ZenohSettings | None = None, rerun: str | None = None):
     from actors.core import ActorCore
 
     import torch
@@ -186,7 +202,7 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
     transport = ZenohTransport(settings)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed))
+    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed), live=_live(rerun, run, actor_id))
     try:
         worker.run(stop)
     except KeyboardInterrupt:
@@ -197,7 +213,8 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
 
 
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
-           resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None) -> int:
+           resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
+           rerun: str | None = None) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C. cfg_args are the shared --preset/--house/... arguments. Returns the learner's exit code."""
     endpoint = endpoint or free_endpoint()
@@ -206,15 +223,17 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     py = [sys.executable, "-m", "deploy.cli"]
     lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint] + (["--resume"] if resume
                                                                                             else []) \
-        + ([] if progress else ["--no-progress"]) + (["--init-from", init[0], "--init-stage", init[1]] if init else [])
+        + ([] if progress else ["--no-progress"]) + (["--init-from", init[0], "--init-stage", init[1]] if init else []) \
+        + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else [])
     learner = subprocess.Popen(lcmd)
     actors: dict[str, subprocess.Popen] = {}
     restarts = 0
 
     def start_actor(i: int):
         aid = f"a{i}"
+        live = ["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else []
         actors[aid] = subprocess.Popen(py + ["actor", *cfg_args, "--run", run, "--id", aid, "--connect", endpoint,
-                                             "--seed", str(1000 + 17 * i + restarts)],
+                                             "--seed", str(1000 + 17 * i + restarts), *live],
                                        stdout=subprocess.DEVNULL)
 
     for i in range(n_actors):

@@ -116,8 +116,9 @@ class _Sender:
 class ActorWorker:
     """Subscribes to weights and control; publishes walk/traj chunks, heartbeats; holds a liveliness token."""
 
-    def __init__(self, transport, core, threaded_send: bool = True, log=_stderr, heartbeat_s: float = 2.0):
-        self.t, self.core, self.log = transport, core, log
+    def __init__(self, transport, core, threaded_send: bool = True, log=_stderr, heartbeat_s: float = 2.0,
+                 live=None):
+        self.t, self.core, self.log, self.live = transport, core, log, live
         self.drops = RateLimitedLog(log)
         self.inbox = _Inbox(self.drops)
         self.sender = _Sender(transport, core.cfg.runtime.send_queue, self.drops, threaded_send)
@@ -139,6 +140,8 @@ class ActorWorker:
         for m in msgs:
             key = keys.walk(self.core.run, self.core.id) if m.type == "walk" else keys.traj(self.core.run, self.core.id)
             self.sender.send(key, encode(m))
+        if self.live is not None and msgs and self.core.stage != "rnet":
+            self.live.actor_slot(self.core.slots[0], self.core.steps_done)
         self._heartbeat()
         return len(msgs)
 

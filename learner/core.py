@@ -45,6 +45,7 @@ class LearnerCore:
         self.partial: dict[tuple, list[Message]] = {}
         self.episodes: list[dict] = []
         self.history: list[dict] = []
+        self.on_row = None  # called with every metrics row (live dashboards)
         self._t_stage = time.time()
         self._steps_at_update = 0
         self._t_update = time.time()
@@ -271,6 +272,8 @@ class LearnerCore:
     def _record(self, row: dict):
         row = {"time": time.time(), **row}
         self.history.append(row)
+        if self.on_row is not None:
+            self.on_row(row)
         with open(os.path.join(self.out, "metrics.jsonl"), "a") as f:
             f.write(json.dumps(row) + "\n")
 

@@ -191,3 +191,13 @@ def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
             proc.kill()
         for pid in _children_with(f"--run {run}"):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_live_rerun_logging_in_debug_mode(tmp_path):
+    cfg = preset("tiny")
+    rrd = str(tmp_path / "live.rrd")
+    run_debug(cfg, 1, str(tmp_path / "run"), progress=False, quiet=True, rerun=rrd)
+    rerun_bin = os.path.join(os.path.dirname(sys.executable), "rerun")
+    proc = subprocess.run([rerun_bin, "rrd", "verify", rrd], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert os.path.getsize(rrd) > 10_000  # the map, paths, views and curves are in it
