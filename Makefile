@@ -16,8 +16,9 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 # The main job end to end on the embedded default: a learner and 2 actors over Zenoh on loopback (no router, no
-# Docker), the three stages on the `quick` preset, leaving the run folder runs/demo/.
+# Docker), the three stages on the `quick` preset, leaving the run folder runs/demo/ (replaced on each demo).
 demo: $(STAMP)
+	rm -rf runs/demo
 	$(VENV)/bin/selfnav house show --seed 0 --out runs/demo/house
 	$(VENV)/bin/selfnav train --preset quick --house 0 --actors 2 --out runs/demo/train
 

@@ -449,6 +449,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    from deploy.runtime import check_fresh
+
+    if args.cmd in ("train", "learner"):
+        try:
+            check_fresh(args.out, args.resume)
+        except ValueError as e:
+            raise SystemExit(f"selfnav {args.cmd}: {e}")
     if getattr(args, "cmd", None) == "router" and not args.listen:
         args.listen = ["tcp/127.0.0.1:7447"]
     try:

@@ -24,7 +24,14 @@ def free_endpoint(host: str = "127.0.0.1") -> str:
         return f"tcp/{host}:{s.getsockname()[1]}"
 
 
+def check_fresh(out: str, resume: bool) -> None:
+    """A new run never writes over an old one: without --resume, a folder holding a run is refused."""
+    if not resume and any(os.path.exists(os.path.join(out, p)) for p in ("metrics.jsonl", "checkpoints/latest.pt")):
+        raise ValueError(f"{out} already holds a run: pass --resume to continue it, or choose another --out")
+
+
 def prepare_run_folder(out: str, cfg: Config, house, resume: bool) -> None:
+    check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
     cfg_path = os.path.join(out, "config.json")
     if resume and os.path.exists(cfg_path):
@@ -218,6 +225,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C. cfg_args are the shared --preset/--house/... arguments. Returns the learner's exit code."""
     endpoint = endpoint or free_endpoint()
+    check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
     log = log or make_log(out)
     py = [sys.executable, "-m", "deploy.cli"]

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import re
 import threading
+import time
 from dataclasses import dataclass, field
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
@@ -33,6 +34,8 @@ class ZenohSettings:
     password: str | None = None
     extra_json5: dict = field(default_factory=dict)
     """Further zenoh config entries, key path -> JSON5 value text."""
+    open_timeout_s: float = 30.0
+    """How long to keep retrying when the endpoint to connect to is not up yet (a router or learner starting)."""
 
 
 def zenoh_config(s: ZenohSettings):
@@ -60,7 +63,15 @@ class ZenohTransport:
         import zenoh
 
         self._z = zenoh
-        self.session = zenoh.open(zenoh_config(settings))
+        deadline = time.monotonic() + settings.open_timeout_s
+        while True:
+            try:
+                self.session = zenoh.open(zenoh_config(settings))
+                break
+            except zenoh.ZError as e:
+                if "Unable to connect" not in str(e) or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
         self._pubs: dict[str, object] = {}
         self._keep: list[object] = []
         self._lock = threading.Lock()

@@ -201,3 +201,11 @@ def test_live_rerun_logging_in_debug_mode(tmp_path):
     proc = subprocess.run([rerun_bin, "rrd", "verify", rrd], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert os.path.getsize(rrd) > 10_000  # the map, paths, views and curves are in it
+
+
+def test_a_new_run_never_overwrites_an_old_one(tmp_path):
+    (tmp_path / "metrics.jsonl").write_text('{"stage": "rnet"}\n')
+    proc = subprocess.run([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--out", str(tmp_path),
+                           "--mode", "debug"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "already holds a run" in proc.stderr
+    assert (tmp_path / "metrics.jsonl").read_text() == '{"stage": "rnet"}\n'
