@@ -82,7 +82,7 @@ class Progress:
             last = core.history[-1]
             for k, short in (("charts/SPS", "sps"), ("episode/coverage_m2", "cov"), ("reward/curiosity", "r_cur"),
                              ("reward/sparse_nav", "r_nav")):
-                if k in last:
+                if last.get(k) is not None:
                     post[short] = round(last[k], 2)
         if post != getattr(self, "_post", None):
             self._post = post

@@ -29,7 +29,7 @@ def _curves(out: str, houses, method: str, key: str) -> list[list[float]]:
         path = os.path.join(out, f"house_{h}", method, "metrics.jsonl")
         if os.path.exists(path):
             rows = [json.loads(line) for line in open(path)]
-            res.append([r[key] for r in rows if r["stage"] == "explore" and key in r])
+            res.append([r[key] for r in rows if r["stage"] == "explore" and r.get(key) is not None])
     return res
 
 

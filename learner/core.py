@@ -145,6 +145,10 @@ class LearnerCore:
         eps, self.episodes = self.episodes[:E], self.episodes[E:]
         batch, stale = self.make_batch(eps, self.versions[name])
         self.counters["stale_steps"] += stale
+        if not bool(batch["valid"].any()):  # every step too old: no update, no new version
+            self.counters["batches_all_stale"] += 1
+            self.log(f"stage {name}: a batch of {E} episodes was entirely older than the policy-lag limit; skipped")
+            return []
         opt, sched = self.opt[name]
         stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo)
         self.versions[name] += 1
@@ -270,7 +274,9 @@ class LearnerCore:
         self.save_checkpoint(tag=f"stage_{stage}")
 
     def _record(self, row: dict):
-        row = {"time": time.time(), **row}
+        # non-finite numbers become null, so metrics.jsonl stays strict JSON
+        row = {"time": time.time(), **{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                                       for k, v in row.items()}}
         self.history.append(row)
         if self.on_row is not None:
             self.on_row(row)

@@ -209,3 +209,13 @@ def test_a_new_run_never_overwrites_an_old_one(tmp_path):
                            "--mode", "debug"], capture_output=True, text=True, timeout=120)
     assert proc.returncode != 0 and "already holds a run" in proc.stderr
     assert (tmp_path / "metrics.jsonl").read_text() == '{"stage": "rnet"}\n'
+
+
+def test_an_entirely_stale_batch_is_skipped(tmp_path):
+    cfg = preset("tiny")
+    cfg.ppo.max_policy_lag = 1
+    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    core.stage, core.versions["explore"] = "explore", 5
+    core.episodes = [_episode([2] * 6) for _ in range(cfg.ppo.episodes_per_batch)]
+    assert core.step() == []
+    assert core.versions["explore"] == 5 and core.counters["batches_all_stale"] == 1 and not core.episodes
