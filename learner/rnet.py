@@ -34,6 +34,18 @@ def sample_pairs(walk_len: int, n: int, k: int, gamma: int, rng: np.random.Gener
     return pairs[rng.permutation(len(pairs))]
 
 
+def stack_walk_pairs(walks: list[np.ndarray], per_walk: int, k: int, gamma: int,
+                     rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Frames of several walks stacked [N, H, W, 3], and `per_walk` pairs from each walk indexing the stack."""
+    pairs, off = [], 0
+    for w in walks:
+        p = sample_pairs(len(w), per_walk, k, gamma, rng)
+        p[:, :2] += off
+        pairs.append(p)
+        off += len(w)
+    return np.concatenate(walks), np.concatenate(pairs)
+
+
 def roc_auc(scores, labels) -> float:
     """Area under the ROC curve as the Mann-Whitney statistic (ties count half)."""
     scores, labels = np.asarray(scores, float), np.asarray(labels).astype(bool)

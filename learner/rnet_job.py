@@ -15,7 +15,7 @@ from tqdm import tqdm
 
 from agent.config import Config
 from agent.nets import ReachabilityNet
-from learner.rnet import pair_metrics, predict_pairs, sample_pairs, train_rnet
+from learner.rnet import pair_metrics, predict_pairs, stack_walk_pairs, train_rnet
 from learner.checkpoint import atomic_save, atomic_write_text
 
 
@@ -41,14 +41,7 @@ def collect_walks(house, cfg: Config, n_walks: int, walk_len: int, seed: int, qu
 
 def walks_to_pairs(walks, cfg: Config, per_walk: int, rng) -> tuple[np.ndarray, np.ndarray]:
     """All frames stacked, and pairs indexing them (each walk's pairs offset into the stack)."""
-    frames = np.concatenate([w.obs for w in walks])
-    pairs, off = [], 0
-    for w in walks:
-        p = sample_pairs(len(w.obs), per_walk, cfg.rnet.k, cfg.rnet.gamma, rng)
-        p[:, :2] += off
-        pairs.append(p)
-        off += len(w.obs)
-    return frames, np.concatenate(pairs)
+    return stack_walk_pairs([w.obs for w in walks], per_walk, cfg.rnet.k, cfg.rnet.gamma, rng)
 
 
 def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False, quiet: bool = False) -> dict:
@@ -103,7 +96,7 @@ def geodesic_pairs(env, walks, rng, n: int, near: float = 1.0, far: float = 3.0,
     Indices refer to the stacked frames of `walks`."""
     geo = env.unwrapped.geometry
     states = [s for w in walks for s in w.states]
-    nodes = np.array([geo.state_node(s) if geo.state_node(s) is not None else -1 for s in states])
+    nodes = np.array([-1 if n is None else n for n in map(geo.state_node, states)])
     pos, neg = [], []
     for a in rng.choice(np.flatnonzero(nodes >= 0), size=min(anchors, int((nodes >= 0).sum())), replace=False):
         d = geo.distance_field(int(nodes[a]))

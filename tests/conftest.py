@@ -2,6 +2,8 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import time  # noqa: E402
+
 import pytest  # noqa: E402
 
 from actors.houses import HouseSpec, Material, Pose, Room, Solid  # noqa: E402
@@ -26,3 +28,13 @@ def hand_plan(door=(1.0, 2.0), with_wall=True) -> HouseSpec:
 @pytest.fixture
 def plan():
     return hand_plan()
+
+
+def wait_until(cond, timeout: float = 10.0, poll: float = 0.01) -> bool:
+    """Poll cond() until it holds or the deadline passes (never a bare sleep)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(poll)
+    return False

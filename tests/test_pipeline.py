@@ -11,6 +11,7 @@ import torch
 from agent.config import preset
 from deploy.runtime import run_debug
 from learner.core import LearnerCore
+from tests.conftest import wait_until
 
 
 def _rows(out):
@@ -150,17 +151,6 @@ def test_mcap_records_the_wire_and_replays(tmp_path):
     assert proc.returncode != 0 and "not a valid selfnav recording" in proc.stderr
 
 
-def _wait_for(cond, timeout):
-    import time
-
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.1)
-    return False
-
-
 def _children_with(text):
     out = subprocess.run(["pgrep", "-f", "--", text], capture_output=True, text=True).stdout.split()
     return [int(p) for p in out]
@@ -176,15 +166,15 @@ def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         log = os.path.join(out, "log.txt")
-        assert _wait_for(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
+        assert wait_until(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
         victims = _children_with(f"--run {run} --id a1")
         assert len(victims) == 1
         os.kill(victims[0], signal.SIGKILL)
-        assert _wait_for(lambda: "actor a1 exited with -9: restarting" in open(log).read(), 30)
-        assert _wait_for(lambda: open(log).read().count("actor/a1 joined") >= 2, 60)
+        assert wait_until(lambda: "actor a1 exited with -9: restarting" in open(log).read(), 30)
+        assert wait_until(lambda: open(log).read().count("actor/a1 joined") >= 2, 60)
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) is not None
-        assert _wait_for(lambda: not _children_with(f"--run {run}"), 30)  # no process left behind
+        assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no process left behind
         assert os.path.exists(os.path.join(out, "checkpoints", "latest.pt"))
     finally:
         if proc.poll() is None:

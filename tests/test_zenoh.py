@@ -5,15 +5,7 @@ import time
 
 from deploy.runtime import free_endpoint
 from protocol.transport import ZenohSettings, ZenohTransport
-
-
-def _wait(cond, timeout=10.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return False
+from tests.conftest import wait_until
 
 
 def test_two_peers_exact_counts_and_liveliness():
@@ -30,14 +22,14 @@ def test_two_peers_exact_counts_and_liveliness():
         a.subscribe("selfnav/t/traj/**", on)
         a.watch_alive("selfnav/t/alive/**", lambda k, up: alive.append((k, up)))
         b.declare_alive("selfnav/t/alive/actor/a0")
-        assert _wait(lambda: ("selfnav/t/alive/actor/a0", True) in alive)
+        assert wait_until(lambda: ("selfnav/t/alive/actor/a0", True) in alive)
         payload = b"z" * (3 * 1024 * 1024)
         for _ in range(20):
             b.put("selfnav/t/traj/a0", payload)
-        assert _wait(lambda: len(got) == 20)
+        assert wait_until(lambda: len(got) == 20)
         time.sleep(0.2)
         assert got == [len(payload)] * 20
     finally:
         b.close()
-    assert _wait(lambda: ("selfnav/t/alive/actor/a0", False) in alive)
+    assert wait_until(lambda: ("selfnav/t/alive/actor/a0", False) in alive)
     a.close()
