@@ -3,7 +3,8 @@
 - `paper`: every value of the paper's section 4 (160x120 images, ResNet-18 g, 20 random walks of 20k steps, PPO
   batches of 16 episodes of 1000 steps ...).
 - `cpu`: scaled so that the three stages of one small house train in about an hour on 2 CPU cores: 64x64 images,
-  a quarter-width ResNet-18, shorter walks and episodes. The structure is the paper's.
+  a quarter-width ResNet-18 trained with in-batch pairs (same labels, many pairs per g pass), shorter walks and
+  episodes. The structure is the paper's.
 - `tiny`: seconds, for tests.
 
 `validate()` reports every problem at once; `to_dict` / `from_dict` round-trip through JSON for run folders.
@@ -50,6 +51,16 @@ class RNetConfig:
     """Pairs drawn from each walk (the paper: 40k, so 800k pairs)."""
     epochs: int = 20
     batch: int = 128
+    """Pairs per SGD step with the "pairs" sampler; frames per step with "groups"."""
+    sampler: str = "pairs"
+    """"pairs": the paper's, pairs_per_walk balanced pairs per walk, each pair embedded on its own. "groups": each
+    step embeds `batch` frames (groups of group_size within k steps of an anchor) once and scores every labelled
+    pair among them (same labels, many more pairs per g pass: the CPU presets)."""
+    group_size: int = 4
+    """Frames per group with the "groups" sampler (at most 2k + 1)."""
+    augment_shift: int = 0
+    """Training-time augmentation with the "groups" sampler: random translations of up to this many pixels and a
+    random brightness scale in [0.8, 1.2] (0: none, as the paper)."""
     lr: float = 0.1
     momentum: float = 0.9
     weight_decay: float = 1e-7
@@ -174,6 +185,10 @@ class Config:
             errs.append(f"rnet.walk_len ({r.walk_len}) must exceed gamma*k+1 ({r.gamma * r.k + 1}) to have negatives")
         if not 0 < r.g_width <= 4:
             errs.append(f"rnet.g_width must be in (0, 4], got {r.g_width}")
+        if r.sampler not in ("pairs", "groups"):
+            errs.append(f"rnet.sampler must be 'pairs' or 'groups', got {r.sampler!r}")
+        if not 2 <= r.group_size <= 2 * r.k + 1 or r.group_size > r.batch:
+            errs.append(f"rnet.group_size must be in [2, min(2k+1, batch)], got {r.group_size}")
         if self.policy.d_model % self.policy.heads:
             errs.append(f"policy.d_model ({self.policy.d_model}) must be divisible by policy.heads")
         if pp.minibatches < 1 or pp.minibatches > pp.episodes_per_batch:
@@ -242,8 +257,8 @@ def preset(name: str) -> Config:
         return Config(
             preset="cpu",
             env=EnvConfig(width=64, height=64, n_rooms=5),
-            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=8, walk_len=5000, pairs_per_walk=20_000, epochs=3,
-                            lr=0.05),
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=3, lr=0.05,
+                            sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2),
@@ -254,8 +269,8 @@ def preset(name: str) -> Config:
         return Config(
             preset="quick",
             env=EnvConfig(width=64, height=64, n_rooms=4),
-            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=2, walk_len=2000, pairs_per_walk=10_000, epochs=2,
-                            lr=0.05),
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=4, walk_len=2000, epochs=2, lr=0.05,
+                            sampler="groups", batch=256),
             memory=MemoryConfig(capacity=200),
             policy=PolicyConfig(max_age=200),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=150, minibatches=2, warmup_steps=20),

@@ -80,7 +80,7 @@ def cmd_rnet_train(a) -> int:
     cfg = _config(a)
     res = train_job(a.house, cfg, a.out, seed=a.seed, resume=a.resume)
     last = res["history"][-1] if res["history"] else {}
-    print(json.dumps({"out": res["out"], "frames": res["frames"], "pairs": res["pairs"], "last_epoch": last}))
+    print(json.dumps({"out": res["out"], "frames": res["frames"], "sampler": res["sampler"], "last_epoch": last}))
     return 0
 
 
@@ -96,6 +96,8 @@ def cmd_rnet_eval(a) -> int:
     else:
         t, g = res["temporal"], res["geodesic"]
         print(f"temporal pairs: accuracy {t['pair_accuracy']:.3f}  roc_auc {t['roc_auc']:.3f}  (n={t['n_pairs']})")
+        c = t["label_ceiling"]
+        print(f"  label ceiling (oracle on true geodesic distance <= {c['distance_m']} m): {c['pair_accuracy']:.3f}")
         if g.get("n_pairs"):
             print(f"geodesic pairs: accuracy {g['pair_accuracy']:.3f}  roc_auc {g['roc_auc']:.3f}  (n={g['n_pairs']})")
     return 0

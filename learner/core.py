@@ -19,7 +19,7 @@ from agent.config import Config
 from agent.models import build_models, to_arrays
 from learner.checkpoint import atomic_save
 from learner.ppo import make_optimizer, ppo_update
-from learner.rnet import stack_walk_pairs, train_rnet
+from learner.rnet import fit_rnet
 from protocol.codec import Message, weights_checksum
 from protocol.schema import REWARD_SOURCES
 
@@ -124,9 +124,9 @@ class LearnerCore:
 
     def _train_rnet(self):
         r = self.cfg.rnet
-        frames, pairs = stack_walk_pairs(self.walks, r.pairs_per_walk, r.k, r.gamma, self.rng)
-        self.log(f"stage rnet: training R on {len(frames)} frames, {len(pairs)} pairs")
-        hist = train_rnet(self.models["rnet"], frames, pairs, r, self.rng)
+        self.log(f"stage rnet: training R on {sum(len(w) for w in self.walks)} frames of {len(self.walks)} walks "
+                 f"({r.sampler} sampler)")
+        hist = fit_rnet(self.models["rnet"], self.walks, r, self.rng)
         self.models["rnet"].eval()
         self.versions["rnet"] = 0
         self.walks = []

@@ -46,6 +46,116 @@ def stack_walk_pairs(walks: list[np.ndarray], per_walk: int, k: int, gamma: int,
     return np.concatenate(walks), np.concatenate(pairs)
 
 
+def group_batch(walk_lens: list[int], groups: int, per_group: int, k: int,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One in-batch sample for stage 1: `groups` anchors drawn uniformly over all walk frames, each with
+    per_group - 1 distinct partners within k steps of it. Returns (walk id, time, flat index into the stacked walks)
+    of the groups * per_group frames; `pair_labels` turns them into every labelled pair among them."""
+    if per_group - 1 > 2 * k:
+        raise ValueError(f"a group of {per_group} frames cannot fit within k={k} steps of its anchor")
+    lens = np.asarray(walk_lens, np.int64)
+    starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
+    flat = rng.integers(0, lens.sum(), groups)
+    walk = np.searchsorted(starts, flat, side="right") - 1
+    t0 = flat - starts[walk]
+    if lens.min() < per_group:
+        raise ValueError(f"a walk of {lens.min()} frames cannot hold a group of {per_group}")
+    offs = np.array([o for o in range(-k, k + 1) if o != 0])
+    rows = []
+    for w, a in zip(walk, t0):  # partners inside the walk, distinct
+        ok = offs[(a + offs >= 0) & (a + offs < lens[w])]
+        if len(ok) < per_group - 1:
+            raise ValueError(f"a walk of {lens[w]} frames has no {per_group - 1} frames within k={k} of step {a}")
+        rows.append(np.concatenate([[a], a + rng.choice(ok, per_group - 1, replace=False)]))
+    walk = np.repeat(walk, per_group)
+    t = np.concatenate(rows)
+    return walk, t, starts[walk] + t
+
+
+def pair_labels(walk: np.ndarray, t: np.ndarray, k: int, gamma: int) -> np.ndarray:
+    """Labels of every ordered pair of a frame set: 1 if the same walk and 1 <= |t_i - t_j| <= k, 0 if the same walk
+    and |t_i - t_j| >= gamma * k, -1 (no label: frames of different walks, or in between) otherwise."""
+    same = walk[:, None] == walk[None, :]
+    dt = np.abs(t[:, None] - t[None, :])
+    lab = np.full(dt.shape, -1, np.int64)
+    lab[same & (dt >= 1) & (dt <= k)] = 1
+    lab[same & (dt >= gamma * k)] = 0
+    return lab
+
+
+def balanced_pair_loss(logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+    """Logistic loss over the labelled entries (labels 0/1, -1 ignored), positives and negatives weighted equally, as
+    the balanced pairs of the paper's sampler."""
+    pos, neg = labels == 1, labels == 0
+    terms = F.binary_cross_entropy_with_logits(logits, labels.clamp(min=0).float(), reduction="none")
+    parts = [terms[m].mean() for m in (pos, neg) if bool(m.any())]
+    return sum(parts) / len(parts)
+
+
+def augment_frames(x: torch.Tensor, shift: int, gen: torch.Generator) -> torch.Tensor:
+    """Training-time augmentation of uint8 frames [B, H, W, 3]: a random translation of up to `shift` pixels (edges
+    replicated) and a random brightness scale in [0.8, 1.2] per frame. Returns uint8 frames of the same shape."""
+    if shift <= 0:
+        return x
+    B, H, W, _ = x.shape
+    xf = F.pad(x.permute(0, 3, 1, 2).float(), (shift,) * 4, mode="replicate")
+    dy = torch.randint(0, 2 * shift + 1, (B,), generator=gen)
+    dx = torch.randint(0, 2 * shift + 1, (B,), generator=gen)
+    rows = (dy[:, None] + torch.arange(H)[None, :])[:, None, :, None].expand(B, 3, H, W + 2 * shift)
+    xf = xf.gather(2, rows)
+    cols = (dx[:, None] + torch.arange(W)[None, :])[:, None, None, :].expand(B, 3, H, W)
+    xf = xf.gather(3, cols)
+    xf = xf * (0.8 + 0.4 * torch.rand(B, 1, 1, 1, generator=gen))
+    return xf.clamp_(0, 255).round_().to(torch.uint8).permute(0, 2, 3, 1).contiguous()
+
+
+def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: np.random.Generator,
+                      progress=None, start_epoch: int = 0, opt_state: dict | None = None,
+                      on_epoch=None) -> list[dict]:
+    """Stage 1 with in-batch pairs (cfg.sampler == "groups"): each SGD step embeds cfg.batch frames (groups of
+    cfg.group_size within k steps of an anchor) once with g and scores every labelled pair among them with f. The
+    labels are the paper's; one g pass yields many pairs, so a CPU budget sees far more pairs. An epoch is as many
+    frames as the walks hold. Returns per-epoch stats (loss, balanced train accuracy)."""
+    opt = torch.optim.SGD(net.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
+    if opt_state is not None:
+        opt.load_state_dict(opt_state)
+    frames_t = torch.from_numpy(np.concatenate(walks))
+    lens = [len(w) for w in walks]
+    groups = max(2, cfg.batch // cfg.group_size)
+    gen = torch.Generator().manual_seed(int(rng.integers(0, 2**31 - 1)))
+    steps = max(1, sum(lens) // (groups * cfg.group_size))
+    history = []
+    for epoch in range(start_epoch, cfg.epochs):
+        net.train()
+        tot, hits, n = 0.0, np.zeros(2), np.zeros(2)
+        for _ in range(steps):
+            walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng)
+            lab = torch.from_numpy(pair_labels(walk, t, cfg.k, cfg.gamma))
+            g = net.embed(augment_frames(frames_t[torch.from_numpy(idx)], cfg.augment_shift, gen))
+            logits = net.logits_from_keys(net.query_key(g)[:, None, :], net.memory_key(g)[None, :, :])
+            loss = balanced_pair_loss(logits, lab)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            with torch.no_grad():
+                pred = logits > 0
+                for c in (0, 1):
+                    m = lab == c
+                    hits[c] += int((pred[m] == bool(c)).sum())
+                    n[c] += int(m.sum())
+            tot += float(loss.detach())
+            if progress is not None:
+                progress.update(len(idx))
+                progress.set_postfix(epoch=epoch + 1, loss=f"{tot / (_ + 1):.3f}",
+                                     acc=f"{np.mean(hits / np.maximum(n, 1)):.3f}")
+        stats = {"epoch": epoch + 1, "loss": tot / steps, "train_accuracy": float(np.mean(hits / np.maximum(n, 1))),
+                 "pairs": int(n.sum())}
+        history.append(stats)
+        if on_epoch is not None:
+            on_epoch(epoch + 1, net, opt, stats)
+    return history
+
+
 def roc_auc(scores, labels) -> float:
     """Area under the ROC curve as the Mann-Whitney statistic (ties count half)."""
     scores, labels = np.asarray(scores, float), np.asarray(labels).astype(bool)
@@ -106,6 +216,27 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
         if on_epoch is not None:
             on_epoch(epoch + 1, net, opt, stats)
     return history
+
+
+def fit_rnet(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: np.random.Generator, progress=None,
+             start_epoch: int = 0, opt_state: dict | None = None, on_epoch=None,
+             pair_rng: np.random.Generator | None = None) -> list[dict]:
+    """Stage 1 on the frames of `walks` with cfg.sampler ("pairs": the paper's balanced pairs, drawn with pair_rng
+    (default rng) so that a resumed run keeps its pairs; "groups": in-batch pairs). Sets progress.total (a tqdm) to
+    the work left, in pairs or in frames. Returns per-epoch stats."""
+    left = max(0, cfg.epochs - start_epoch)
+    if cfg.sampler == "groups":
+        if progress is not None:
+            groups = max(2, cfg.batch // cfg.group_size)
+            per_epoch = max(1, sum(len(w) for w in walks) // (groups * cfg.group_size)) * groups * cfg.group_size
+            progress.reset(total=left * per_epoch)
+            progress.unit = "frame"
+        return train_rnet_groups(net, walks, cfg, rng, progress, start_epoch, opt_state, on_epoch)
+    frames, pairs = stack_walk_pairs(walks, cfg.pairs_per_walk, cfg.k, cfg.gamma, pair_rng or rng)
+    if progress is not None:
+        progress.reset(total=left * len(pairs))
+        progress.unit = "pair"
+    return train_rnet(net, frames, pairs, cfg, rng, progress, start_epoch, opt_state, on_epoch)
 
 
 @torch.no_grad()

@@ -15,7 +15,7 @@ from tqdm import tqdm
 
 from agent.config import Config
 from agent.nets import ReachabilityNet
-from learner.rnet import pair_metrics, predict_pairs, stack_walk_pairs, train_rnet
+from learner.rnet import fit_rnet, pair_metrics, predict_pairs, stack_walk_pairs
 from learner.checkpoint import atomic_save, atomic_write_text
 
 
@@ -52,8 +52,7 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
     torch.manual_seed(seed)
     r = cfg.rnet
     _, walks = collect_walks(house, cfg, r.n_walks, r.walk_len, seed, quiet)
-    rng = np.random.default_rng(seed + 1)
-    frames, pairs = walks_to_pairs(walks, cfg, r.pairs_per_walk, rng)
+    rng = np.random.default_rng(seed + 2)  # the order of the batches; pairs are drawn from seed + 1
     net = ReachabilityNet(r.g_width, r.f_hidden)
     start, opt_state, history = 0, None, []
     ckpt_path = os.path.join(out, "rnet_ckpt.pt")
@@ -61,7 +60,7 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
         ck = torch.load(ckpt_path, weights_only=False)
         net.load_state_dict(ck["model"])
         start, opt_state, history = ck["epoch"], ck["optim"], ck["history"]
-        rng = np.random.default_rng([seed + 1, start])
+        rng = np.random.default_rng([seed + 2, start])
 
     def on_epoch(epoch, net, opt, stats):
         history.append(stats)
@@ -70,13 +69,12 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
         atomic_save(net.state_dict(), os.path.join(out, "rnet.pt"))
         atomic_write_text(os.path.join(out, "history.json"), json.dumps(history, indent=1))
 
-    total = max(0, r.epochs - start) * len(pairs)
-    with tqdm(total=total, desc="train R", unit="pair", disable=quiet) as bar:
-        train_rnet(net, frames, pairs, r, rng, progress=bar, start_epoch=start, opt_state=opt_state,
-                   on_epoch=on_epoch)
+    with tqdm(desc="train R", disable=quiet) as bar:
+        fit_rnet(net, [w.obs for w in walks], r, rng, progress=bar, start_epoch=start, opt_state=opt_state,
+                 on_epoch=on_epoch, pair_rng=np.random.default_rng(seed + 1))
     if not os.path.exists(os.path.join(out, "rnet.pt")):
         atomic_save(net.state_dict(), os.path.join(out, "rnet.pt"))
-    return {"out": out, "frames": int(len(frames)), "pairs": int(len(pairs)), "history": history}
+    return {"out": out, "frames": int(sum(len(w.obs) for w in walks)), "sampler": r.sampler, "history": history}
 
 
 def load_rnet(folder: str) -> tuple[ReachabilityNet, Config]:
@@ -111,6 +109,29 @@ def geodesic_pairs(env, walks, rng, n: int, near: float = 1.0, far: float = 3.0,
     return np.array(pos[:m] + neg[:m], np.int64).reshape(-1, 3)
 
 
+def label_ceiling(env, walks, pairs: np.ndarray) -> dict:
+    """How far temporal labels can be predicted from where the frames were taken: the accuracy, on these pairs, of
+    the best rule "reachable iff the geodesic distance between the two positions <= d" (an oracle that knows the
+    positions, d chosen on the same pairs). Random walks revisit places, so some pairs >= gamma*k steps apart stand
+    side by side: no R reaches much above this figure."""
+    geo = env.unwrapped.geometry
+    states = [s for w in walks for s in w.states]
+    nodes = np.array([-1 if n is None else n for n in map(geo.state_node, states)])
+    d = np.full(len(pairs), np.inf)
+    for a in np.unique(pairs[:, 0]):
+        rows = np.flatnonzero(pairs[:, 0] == a)
+        if nodes[a] < 0:
+            continue
+        other = nodes[pairs[rows, 1]]
+        field = geo.distance_field(int(nodes[a]))
+        d[rows] = np.where(other >= 0, field[np.maximum(other, 0)], np.inf)
+    y = pairs[:, 2].astype(bool)
+    best = (0.0, 0.0)
+    for thr in np.arange(0.0, 6.01, 0.25):
+        best = max(best, (float(((d <= thr) == y).mean()), float(thr)))
+    return {"pair_accuracy": best[0], "distance_m": best[1]}
+
+
 def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | None = None,
              n_pairs: int = 4000, quiet: bool = False) -> dict:
     """pair_accuracy and roc_auc on temporally labelled pairs from fresh random walks, and the same two on pairs
@@ -124,6 +145,7 @@ def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | N
     frames, pairs = walks_to_pairs(walks, cfg, n_pairs // n_walks, rng)
     out = {"house": house, "preset": cfg.preset, "temporal": pair_metrics(predict_pairs(net, frames, pairs),
                                                                            pairs[:, 2])}
+    out["temporal"]["label_ceiling"] = label_ceiling(env, walks, pairs)
     gp = geodesic_pairs(env, walks, rng, n_pairs)
     out["geodesic"] = pair_metrics(predict_pairs(net, frames, gp), gp[:, 2]) if len(gp) else {"n_pairs": 0}
     out["pair_accuracy"] = out["temporal"]["pair_accuracy"]

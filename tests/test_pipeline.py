@@ -21,6 +21,7 @@ def _rows(out):
 
 def test_debug_mode_runs_all_three_stages(tmp_path):
     cfg = preset("tiny")
+    cfg.rnet.sampler, cfg.rnet.batch = "groups", 32  # the cpu presets' stage-1 sampler (the Zenoh tests use pairs)
     garbage = []
 
     def inject(t):  # a corrupt chunk and a truncated one on the trajectory key: dropped, counted, not fatal

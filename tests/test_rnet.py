@@ -4,7 +4,8 @@ import torch
 
 from agent.config import preset
 from agent.nets import ReachabilityNet
-from learner.rnet import predict_pairs, roc_auc, sample_pairs, train_rnet
+from learner.rnet import (augment_frames, balanced_pair_loss, group_batch, pair_labels, predict_pairs, roc_auc,
+                          sample_pairs, train_rnet, train_rnet_groups)
 
 
 def test_sample_pairs_labels_balance_and_order():
@@ -26,15 +27,92 @@ def test_roc_auc_hand_worked():
     assert roc_auc([1, 2, 3], [0, 1, 1]) == 1.0
 
 
-def test_r_learns_a_synthetic_walk():
-    """Frames of a 1-d walk painted by position: R must learn near versus far from pixels alone."""
+def test_pair_labels_hand_worked():
+    walk = np.array([0, 0, 0, 0, 1])
+    t = np.array([10, 12, 40, 10, 11])
+    lab = pair_labels(walk, t, k=5, gamma=5)
+    assert lab[0, 1] == lab[1, 0] == 1  # 2 steps apart
+    assert lab[0, 2] == lab[2, 1] == 0  # 30 and 28 steps apart >= 25
+    assert lab[0, 3] == -1  # the same time step: no label (positives exclude i == j)
+    assert lab[0, 4] == lab[4, 1] == -1  # another walk
+    assert (np.diag(lab) == -1).all()
+    lab2 = pair_labels(np.zeros(2, int), np.array([0, 10]), k=5, gamma=5)
+    assert lab2[0, 1] == -1  # between k and gamma * k
+
+
+def test_group_batch_groups_lie_within_k_of_their_anchor_inside_their_walk():
     rng = np.random.default_rng(0)
-    pos = np.cumsum(rng.choice([-1, 1], 600)).astype(float)
-    frames = np.zeros((600, 32, 32, 3), np.uint8)
+    lens = [30, 500, 7]
+    walk, t, idx = group_batch(lens, groups=400, per_group=4, k=5, rng=rng)
+    assert len(walk) == len(t) == len(idx) == 1600
+    starts = np.array([0, 30, 530])
+    assert (idx == starts[walk] + t).all()
+    assert ((t >= 0) & (t < np.array(lens)[walk])).all()
+    for g in range(400):
+        w, tt = walk[4 * g:4 * g + 4], t[4 * g:4 * g + 4]
+        assert (w == w[0]).all() and (np.abs(tt - tt[0]) <= 5).all() and len(set(tt)) == 4
+    assert np.bincount(walk, minlength=3)[1] > np.bincount(walk, minlength=3)[0]  # anchors uniform over frames
+    with pytest.raises(ValueError):
+        group_batch(lens, 2, per_group=12, k=5, rng=rng)
+
+
+def test_balanced_pair_loss_weights_classes_equally_and_ignores_unlabelled():
+    logits = torch.tensor([[0.0, 2.0], [-1.0, 5.0]])
+    labels = torch.tensor([[1, 0], [0, -1]])
+    sp = torch.nn.functional.softplus
+    expect = (sp(torch.tensor(-0.0)) + (sp(torch.tensor(2.0)) + sp(torch.tensor(-1.0))) / 2) / 2
+    assert float(balanced_pair_loss(logits, labels)) == pytest.approx(float(expect))
+    only_neg = torch.tensor([[-1, 0], [0, -1]])
+    assert float(balanced_pair_loss(logits, only_neg)) == pytest.approx(float((sp(torch.tensor(2.0)) +
+                                                                                sp(torch.tensor(-1.0))) / 2))
+
+
+def test_augment_frames_is_a_shifted_rescaled_copy():
+    x = torch.randint(0, 200, (6, 10, 12, 3), dtype=torch.uint8)
+    assert augment_frames(x, 0, torch.Generator()) is x
+    y = augment_frames(x, 2, torch.Generator().manual_seed(0))
+    assert y.shape == x.shape and y.dtype == torch.uint8
+    pad = torch.nn.functional.pad(x.permute(0, 3, 1, 2).float(), (2,) * 4, mode="replicate").permute(0, 2, 3, 1)
+    for b in range(6):  # some shift and brightness in [0.8, 1.2] reproduce the frame to rounding
+        fits = []
+        for dy in range(5):
+            for dx in range(5):
+                src = pad[b, dy:dy + 10, dx:dx + 12]
+                scale = float((y[b].float() * src).sum() / (src * src).sum())
+                fits.append(((y[b].float() - scale * src).abs().max().item(), scale))
+        err, scale = min(fits)
+        assert err <= 1.0 and 0.79 <= scale <= 1.21
+
+
+def painted_walk(rng, n=600):
+    """Frames of a 1-d walk painted by position: R must learn near versus far from pixels alone."""
+    pos = np.cumsum(rng.choice([-1, 1], n)).astype(float)
+    frames = np.zeros((n, 32, 32, 3), np.uint8)
     for t, x in enumerate(pos):
         frames[t, :, :, 0] = int(128 + 127 * np.sin(x / 4))
         frames[t, :, :, 1] = int(128 + 127 * np.cos(x / 4))
         frames[t, :, :, 2] = int(np.clip(128 + 3 * x, 0, 255))
+    return frames
+
+
+def test_r_learns_a_synthetic_walk_with_grouped_pairs():
+    rng = np.random.default_rng(0)
+    frames = painted_walk(rng)
+    cfg = preset("tiny").rnet
+    cfg.sampler, cfg.epochs, cfg.batch, cfg.lr, cfg.group_size = "groups", 6, 64, 0.05, 4
+    torch.manual_seed(0)
+    net = ReachabilityNet(cfg.g_width, 64)
+    hist = train_rnet_groups(net, [frames[:300], frames[300:]], cfg, rng)
+    assert hist[-1]["loss"] < hist[0]["loss"] and hist[0]["pairs"] > 0
+    test = np.concatenate([sample_pairs(300, 500, cfg.k, cfg.gamma, np.random.default_rng(1)),
+                           sample_pairs(300, 500, cfg.k, cfg.gamma, np.random.default_rng(2)) + [300, 300, 0]])
+    auc = roc_auc(predict_pairs(net, frames, test), test[:, 2])
+    assert auc > 0.75
+
+
+def test_r_learns_a_synthetic_walk():
+    rng = np.random.default_rng(0)
+    frames = painted_walk(rng)
     cfg = preset("tiny").rnet
     cfg.epochs, cfg.batch, cfg.lr = 3, 64, 0.05
     torch.manual_seed(0)
@@ -45,3 +123,17 @@ def test_r_learns_a_synthetic_walk():
     test = sample_pairs(600, 1000, cfg.k, cfg.gamma, np.random.default_rng(1))
     auc = roc_auc(predict_pairs(net, frames, test), test[:, 2])
     assert auc > 0.75
+
+
+def test_label_ceiling_is_one_on_distance_labelled_pairs_and_below_on_temporal_ones():
+    from learner.rnet_job import collect_walks, geodesic_pairs, label_ceiling, walks_to_pairs
+
+    cfg = preset("tiny")
+    env, walks = collect_walks(3, cfg, 1, 300, seed=0, quiet=True)
+    rng = np.random.default_rng(0)
+    gp = geodesic_pairs(env, walks, rng, 200)
+    assert len(gp) and label_ceiling(env, walks, gp)["pair_accuracy"] == 1.0
+    _, tp = walks_to_pairs(walks, cfg, 400, rng)
+    c = label_ceiling(env, walks, tp)
+    assert 0.5 <= c["pair_accuracy"] <= 1.0 and 0.0 <= c["distance_m"] <= 6.0
+    env.close()

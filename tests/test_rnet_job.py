@@ -1,0 +1,31 @@
+import json
+import subprocess
+import sys
+
+
+def selfnav(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "deploy.cli", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_rnet_train_resume_and_eval_with_the_grouped_sampler(tmp_path):
+    out = tmp_path / "r"
+    common = ["--preset", "tiny", "--house", "3", "--out", str(out), "--set", "rnet.sampler=groups",
+              "--set", "rnet.batch=32"]
+    r = selfnav("rnet", "train", *common, "--set", "rnet.epochs=1")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.strip().splitlines()[-1])["sampler"] == "groups"
+    r = selfnav("rnet", "train", *common, "--set", "rnet.epochs=2", "--resume")
+    assert r.returncode == 0, r.stderr
+    hist = json.loads((out / "history.json").read_text())
+    assert [h["epoch"] for h in hist] == [1, 2] and all(h["pairs"] > 0 for h in hist)
+    r = selfnav("rnet", "eval", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout)
+    assert 0 <= res["pair_accuracy"] <= 1 and 0.5 <= res["temporal"]["label_ceiling"]["pair_accuracy"] <= 1
+
+
+def test_rnet_train_names_a_bad_sampler(tmp_path):
+    r = selfnav("rnet", "train", "--preset", "tiny", "--house", "3", "--out", str(tmp_path / "r"),
+                "--set", "rnet.sampler=triplets")
+    assert r.returncode != 0 and "rnet.sampler" in r.stderr
