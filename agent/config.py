@@ -58,6 +58,8 @@ class RNetConfig:
     pair among them (same labels, many more pairs per g pass: the CPU presets)."""
     group_size: int = 4
     """Frames per group with the "groups" sampler (at most 2k + 1)."""
+    walks_per_batch: int = 4
+    """Walks the groups of one "groups" step come from (pairs across walks have no label)."""
     augment_shift: int = 0
     """Training-time augmentation with the "groups" sampler: random translations of up to this many pixels and a
     random brightness scale in [0.8, 1.2] (0: none, as the paper)."""
@@ -187,6 +189,8 @@ class Config:
             errs.append(f"rnet.g_width must be in (0, 4], got {r.g_width}")
         if r.sampler not in ("pairs", "groups"):
             errs.append(f"rnet.sampler must be 'pairs' or 'groups', got {r.sampler!r}")
+        if r.walks_per_batch < 1:
+            errs.append(f"rnet.walks_per_batch must be at least 1, got {r.walks_per_batch}")
         if not 2 <= r.group_size <= 2 * r.k + 1 or r.group_size > r.batch:
             errs.append(f"rnet.group_size must be in [2, min(2k+1, batch)], got {r.group_size}")
         if self.policy.d_model % self.policy.heads:

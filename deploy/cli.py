@@ -331,7 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     rt.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
     rt.set_defaults(fn=cmd_rnet_train)
     rv = rnet.add_parser("eval", help="accuracy and ROC AUC of R on fresh random walks (temporal and geodesic labels)")
-    rv.add_argument("run", help="a folder written by `selfnav rnet train`")
+    rv.add_argument("run", help="a folder written by `selfnav rnet train`, or a `selfnav train` run past stage 1")
     rv.add_argument("--seed", type=int, default=12345, help="seed of the fresh walks (default 12345)")
     rv.add_argument("--json", action="store_true", help="print JSON")
     rv.add_argument("--threads", type=int, default=2)
@@ -465,6 +465,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except FileNotFoundError as e:  # a missing run folder, checkpoint or eval set: name it, no traceback
+        print(f"selfnav {args.cmd}: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

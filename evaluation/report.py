@@ -12,7 +12,7 @@ from agent.config import Config
 from learner.checkpoint import atomic_write_text
 
 NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
-EXPLORE_ROWS = ("ec", "no_memory", "ours_dense", "supervised_explore")
+EXPLORE_ROWS = ("random", "ec", "no_memory", "ours_dense", "supervised_explore")
 LABELS = {"sptm": "SPTM", "ours_dense": "Ours-dense", "ours_sparse": "Ours-sparse", "supervised_nav": "Supervised", "random": "Random",
           "ec": "EC", "no_memory": "No memory (discrete)", "supervised_explore": "Supervised (oracle)"}
 
@@ -40,7 +40,27 @@ def _avg_curve(curves):
     return [float(np.mean([c[i] for c in curves])) for i in range(n)]
 
 
-def write_report(out: str, cfg: Config, results: dict) -> dict:
+def paper_checks(table: dict, coverage: dict) -> list[dict]:
+    """The paper's claims (section 4) checked on the mean SPL and coverage: each with the measured values and
+    whether it holds (None when a value is missing)."""
+    spl = {m: table["spl"][m]["mean"] for m in NAV_ROWS}
+    cov = {m: coverage[m]["mean"] for m in EXPLORE_ROWS}
+    checks = []
+    order = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
+    for a, b in zip(order, order[1:]):
+        checks.append({"claim": f"SPL {LABELS[a]} > {LABELS[b]}", "values": [spl[a], spl[b]],
+                       "holds": None if None in (spl[a], spl[b]) else spl[a] > spl[b]})
+    checks.append({"claim": "SPL Ours-dense >= 2 x Random", "values": [spl["ours_dense"], spl["random"]],
+                   "holds": None if None in (spl["ours_dense"], spl["random"]) else
+                   spl["ours_dense"] >= 2 * spl["random"]})
+    o, t, e = cov["ours_dense"], cov["supervised_explore"], cov["ec"]
+    checks.append({"claim": "coverage Ours within 10% of the supervised topline", "values": [o, t],
+                   "holds": None if None in (o, t) else o >= 0.9 * t})
+    checks.append({"claim": "coverage Ours > EC", "values": [o, e], "holds": None if None in (o, e) else o > e})
+    return checks
+
+
+def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None) -> dict:
     houses = list(results)
     table = {}
     for metric in ("spl", "success"):
@@ -54,7 +74,7 @@ def write_report(out: str, cfg: Config, results: dict) -> dict:
     for m in NAV_ROWS:
         goals = [g for h in houses for g in results[h].get(m, {}).get("goals", [])]
         breakdown[m] = goals
-    curves = {m: _avg_curve(_curves(out, houses, m, "episode/coverage_m2")) for m in EXPLORE_ROWS}
+    curves = {m: _avg_curve(_curves(out, houses, m, "episode/coverage_m2")) for m in EXPLORE_ROWS if m != "random"}
     ablation = {"discrete (ours)": {"reward": _avg_curve(_curves(out, houses, "ours_dense", "reward/curiosity")),
                                     "coverage": curves.get("ours_dense", [])},
                 "continuous (EC)": {"reward": _avg_curve(_curves(out, houses, "ec", "reward/ec")),
@@ -63,8 +83,8 @@ def write_report(out: str, cfg: Config, results: dict) -> dict:
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
               "eval_goals": st.eval_goals, "explore_updates": st.explore_updates,
               "navigate_updates": st.navigate_updates, "table": table, "coverage_m2": coverage,
-              "coverage_curves": curves, "ablation": ablation,
-              "per_goal": breakdown}
+              "coverage_curves": curves, "ablation": ablation, "checks": paper_checks(table, coverage),
+              "timings_s": timings or {}, "per_goal": breakdown}
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
     atomic_write_text(os.path.join(out, "report.md"), _markdown(report, figs))
@@ -94,6 +114,17 @@ def _markdown(r: dict, figs: list[str]) -> str:
         row = r["coverage_m2"][m]
         lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[h], False) for h in houses) +
                      f" | {_fmt(row['mean'], False)} |")
+    lines += ["", "## The paper's claims, checked on the means", "", "| claim | values | holds |", "|---|---|---|"]
+    for c in r["checks"]:
+        vals = ", ".join("—" if v is None else f"{v:.3f}" for v in c["values"])
+        lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} |")
+    if r["timings_s"]:
+        lines += ["", "## Time (wall clock, seconds, as first measured; reused parts keep their time)", "",
+                  "| house | part | s |", "|---|---|---|"]
+        for h, parts in r["timings_s"].items():
+            for part, sec in parts.items():
+                lines.append(f"| {h} | {part} | {sec:.0f} |")
+            lines.append(f"| {h} | **total** | {sum(parts.values()):.0f} |")
     lines += [""] + [f"![{f}]({f})" for f in figs] + [""]
     return "\n".join(lines)
 

@@ -17,8 +17,10 @@ Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import time
 
 from agent.config import Config, apply_overrides, preset as make_preset
 from evaluation.agents import PolicyAgent, RandomAgent
@@ -78,7 +80,28 @@ def train_method(name: str, base: Config, preset_name: str, house, folder: str, 
     return run
 
 
-def evaluate_house(folder: str, house, base: Config, log, quiet: bool) -> dict:
+class PartTimer:
+    """Wall-clock seconds per part of a house's reproduction, kept in a JSON file across reruns: a part is timed
+    when it runs (a reused part keeps the time it first took)."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.parts: dict[str, float] = {}
+        if os.path.exists(path):
+            with open(path) as f:
+                self.parts = json.load(f)
+
+    @contextlib.contextmanager
+    def __call__(self, part: str):
+        t0 = time.time()
+        yield
+        dt = time.time() - t0
+        if part not in self.parts or dt > 1.0:  # a reuse takes well under a second: keep the first measurement
+            self.parts[part] = round(dt, 1)
+        atomic_write_text(self.path, json.dumps(self.parts, indent=1))
+
+
+def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: PartTimer | None = None) -> dict:
     es_path = os.path.join(folder, "evalset.npz")
     results = {}
     for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
@@ -98,7 +121,8 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool) -> dict:
             agent.name, cfg = name, agent.cfg
         log(f"{name}: evaluating")
         # exploration-only runs are measured by coverage alone
-        res = evaluate(agent, cfg, house, es_path, quiet=quiet, navigate=name in NAV_METHODS)
+        with timer(f"eval {name}") if timer else contextlib.nullcontext():
+            res = evaluate(agent, cfg, house, es_path, quiet=quiet, navigate=name in NAV_METHODS)
         os.makedirs(os.path.dirname(out), exist_ok=True)
         atomic_write_text(out, json.dumps(res, indent=1))
         results[name] = res
@@ -115,18 +139,24 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
     base = make_preset(preset_name)
     if overrides:
         base = apply_overrides(base, overrides)
-    all_results = {}
+    all_results, timings = {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
+        timer = PartTimer(os.path.join(folder, "timings.json"))
         for name in METHODS:
-            train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log)
+            with timer(f"train {name}"):
+                train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log)
         from evaluation.sptm import train_sptm_job
 
-        log("sptm: training the locomotion network")
-        train_sptm_job(house, base, os.path.join(folder, "ours_dense", "checkpoints", "stage_explore.pt"),
-                       os.path.join(folder, "sptm"), quiet=quiet)
-        all_results[str(house)] = evaluate_house(folder, house, base, log, quiet)
-    report = write_report(out, base, all_results)
+        sptm_out = os.path.join(folder, "sptm")
+        if not os.path.exists(os.path.join(sptm_out, "sptm.pt")):
+            log("sptm: training the locomotion network")
+            with timer("train sptm"):
+                train_sptm_job(house, base, os.path.join(folder, "ours_dense", "checkpoints", "stage_explore.pt"),
+                               sptm_out, quiet=quiet)
+        all_results[str(house)] = evaluate_house(folder, house, base, log, quiet, timer)
+        timings[str(house)] = timer.parts
+    report = write_report(out, base, all_results, timings)
     log(f"report written to {os.path.join(out, 'report.md')}")
     return report

@@ -46,17 +46,26 @@ def stack_walk_pairs(walks: list[np.ndarray], per_walk: int, k: int, gamma: int,
     return np.concatenate(walks), np.concatenate(pairs)
 
 
-def group_batch(walk_lens: list[int], groups: int, per_group: int, k: int,
-                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One in-batch sample for stage 1: `groups` anchors drawn uniformly over all walk frames, each with
-    per_group - 1 distinct partners within k steps of it. Returns (walk id, time, flat index into the stacked walks)
-    of the groups * per_group frames; `pair_labels` turns them into every labelled pair among them."""
+def group_batch(walk_lens: list[int], groups: int, per_group: int, k: int, rng: np.random.Generator,
+                walks_per_batch: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One in-batch sample for stage 1: `groups` anchors drawn uniformly over the frames of `walks_per_batch` walks
+    (drawn in proportion to their length; default all), each with per_group - 1 distinct partners within k steps of
+    it. Pairs across walks carry no label, so a few walks per batch give many labelled negatives. Returns (walk id,
+    time, flat index into the stacked walks) of the groups * per_group frames; `pair_labels` labels their pairs."""
     if per_group - 1 > 2 * k:
         raise ValueError(f"a group of {per_group} frames cannot fit within k={k} steps of its anchor")
     lens = np.asarray(walk_lens, np.int64)
     starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
-    flat = rng.integers(0, lens.sum(), groups)
-    walk = np.searchsorted(starts, flat, side="right") - 1
+    if walks_per_batch is None or walks_per_batch >= len(lens):
+        flat = rng.integers(0, lens.sum(), groups)
+        walk = np.searchsorted(starts, flat, side="right") - 1
+    else:
+        chosen = rng.choice(len(lens), walks_per_batch, replace=False, p=lens / lens.sum())
+        sub = lens[chosen]
+        flat = rng.integers(0, sub.sum(), groups)
+        pick = np.searchsorted(np.cumsum(sub), flat, side="right")
+        walk = chosen[pick]
+        flat = flat - (np.cumsum(sub) - sub)[pick] + starts[walk]
     t0 = flat - starts[walk]
     if lens.min() < per_group:
         raise ValueError(f"a walk of {lens.min()} frames cannot hold a group of {per_group}")
@@ -129,10 +138,12 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
         net.train()
         tot, hits, n = 0.0, np.zeros(2), np.zeros(2)
         for _ in range(steps):
-            walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng)
-            lab = torch.from_numpy(pair_labels(walk, t, cfg.k, cfg.gamma))
+            walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng, cfg.walks_per_batch)
+            lab_all = pair_labels(walk, t, cfg.k, cfg.gamma)
+            i, j = np.nonzero(lab_all >= 0)  # f only on the labelled pairs
+            lab = torch.from_numpy(lab_all[i, j])
             g = net.embed(augment_frames(frames_t[torch.from_numpy(idx)], cfg.augment_shift, gen))
-            logits = net.logits_from_keys(net.query_key(g)[:, None, :], net.memory_key(g)[None, :, :])
+            logits = net.logits_from_keys(net.query_key(g)[torch.from_numpy(i)], net.memory_key(g)[torch.from_numpy(j)])
             loss = balanced_pair_loss(logits, lab)
             opt.zero_grad(set_to_none=True)
             loss.backward()

@@ -1,7 +1,8 @@
 """`selfnav rnet train` / `selfnav rnet eval`: stage 1 on one house, in one process, into a run folder.
 
 A folder holds config.json, rnet.pt (weights), rnet_ckpt.pt (weights + optimiser + epoch, for --resume),
-history.json (per-epoch loss and accuracy) and, after eval, eval.json.
+history.json (per-epoch loss and accuracy) and, after eval, rnet_eval.json. `selfnav rnet eval` also takes a
+training run folder (the R in its checkpoints).
 """
 
 from __future__ import annotations
@@ -78,13 +79,27 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
 
 
 def load_rnet(folder: str) -> tuple[ReachabilityNet, Config]:
+    """R from an R run folder (`selfnav rnet train`: rnet.pt) or from a training run folder (`selfnav train`: the
+    R held by checkpoints/final.pt, stage_navigate.pt or stage_explore.pt, whichever exists first)."""
     path = os.path.join(folder, "config.json")
     if not os.path.exists(path):
-        raise FileNotFoundError(f"{folder} is not an R run folder: no config.json")
+        raise FileNotFoundError(f"{folder} is not a run folder: no config.json")
     with open(path) as f:
         cfg = Config.from_dict(json.load(f))
     net = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden)
-    net.load_state_dict(torch.load(os.path.join(folder, "rnet.pt"), weights_only=True))
+    weights = os.path.join(folder, "rnet.pt")
+    if os.path.exists(weights):
+        net.load_state_dict(torch.load(weights, weights_only=True))
+    else:
+        for tag in ("final", "stage_navigate", "stage_explore"):
+            ck_path = os.path.join(folder, "checkpoints", f"{tag}.pt")
+            if os.path.exists(ck_path):
+                ck = torch.load(ck_path, weights_only=False)
+                if ck["versions"].get("rnet", -1) >= 0:
+                    net.load_state_dict(ck["models"]["rnet"])
+                    break
+        else:
+            raise FileNotFoundError(f"{folder} holds no trained R: no rnet.pt and no checkpoint past stage 1")
     net.eval()
     return net, cfg
 
@@ -150,6 +165,6 @@ def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | N
     out["geodesic"] = pair_metrics(predict_pairs(net, frames, gp), gp[:, 2]) if len(gp) else {"n_pairs": 0}
     out["pair_accuracy"] = out["temporal"]["pair_accuracy"]
     out["roc_auc"] = out["temporal"]["roc_auc"]
-    atomic_write_text(os.path.join(folder, "eval.json"), json.dumps(out, indent=1))
+    atomic_write_text(os.path.join(folder, "rnet_eval.json"), json.dumps(out, indent=1))
     env.close()
     return out

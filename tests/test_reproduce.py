@@ -13,9 +13,13 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
         for m in NAV_ROWS:
             assert rep["table"][metric][m]["1"] is not None and rep["table"][metric][m]["mean"] is not None
     assert all(rep["coverage_m2"][m]["1"] > 0 for m in EXPLORE_ROWS)
-    assert all(rep["coverage_curves"][m] for m in EXPLORE_ROWS)
+    assert all(rep["coverage_curves"][m] for m in EXPLORE_ROWS if m != "random")
+    assert len(rep["checks"]) == 7 and all(c["holds"] in (True, False) for c in rep["checks"])
+    parts = rep["timings_s"]["1"]
+    assert {"train ours_dense", "train sptm", "eval ours_dense", "eval random"} <= set(parts)
+    assert all(v >= 0 for v in parts.values())
     md = open(os.path.join(out, "report.md")).read()
-    for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory"):
+    for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total"):
         assert label in md
     for png in ("navigation_by_distance.png", "coverage_curves.png", "ablation_bonus.png"):
         assert os.path.getsize(os.path.join(out, png)) > 1000
@@ -27,3 +31,20 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     again = reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True)
     assert again["table"] == rep["table"]
     assert os.path.getmtime(os.path.join(out, "house_1", "ours_dense", "checkpoints", "final.pt")) == before
+
+
+def test_paper_checks_hand_made():
+    from evaluation.report import paper_checks
+
+    spl = {"ours_dense": 0.5, "ours_sparse": 0.4, "supervised_nav": 0.45, "sptm": 0.2, "random": 0.1}
+    table = {"spl": {m: {"mean": v} for m, v in spl.items()}}
+    cov = {"random": 10.0, "ec": 20.0, "no_memory": 18.0, "ours_dense": 27.0, "supervised_explore": 30.0}
+    checks = {c["claim"]: c["holds"] for c in paper_checks(table, {m: {"mean": v} for m, v in cov.items()})}
+    assert checks["SPL Ours-dense > Ours-sparse"] is True
+    assert checks["SPL Ours-sparse > Supervised"] is False
+    assert checks["SPL Ours-dense >= 2 x Random"] is True
+    assert checks["coverage Ours within 10% of the supervised topline"] is True  # 27 >= 0.9 * 30
+    assert checks["coverage Ours > EC"] is True
+    table["spl"]["sptm"]["mean"] = None
+    checks = {c["claim"]: c["holds"] for c in paper_checks(table, {m: {"mean": v} for m, v in cov.items()})}
+    assert checks["SPL SPTM > Random"] is None

@@ -54,6 +54,13 @@ def test_group_batch_groups_lie_within_k_of_their_anchor_inside_their_walk():
     assert np.bincount(walk, minlength=3)[1] > np.bincount(walk, minlength=3)[0]  # anchors uniform over frames
     with pytest.raises(ValueError):
         group_batch(lens, 2, per_group=12, k=5, rng=rng)
+    lens = [100] * 10
+    seen = set()
+    for _ in range(30):
+        walk, t, idx = group_batch(lens, groups=16, per_group=3, k=5, rng=rng, walks_per_batch=2)
+        assert len(set(walk)) <= 2 and (idx == 100 * walk + t).all() and ((t >= 0) & (t < 100)).all()
+        seen |= set(walk)
+    assert len(seen) == 10  # every walk gets its turn
 
 
 def test_balanced_pair_loss_weights_classes_equally_and_ignores_unlabelled():
@@ -99,7 +106,7 @@ def test_r_learns_a_synthetic_walk_with_grouped_pairs():
     rng = np.random.default_rng(0)
     frames = painted_walk(rng)
     cfg = preset("tiny").rnet
-    cfg.sampler, cfg.epochs, cfg.batch, cfg.lr, cfg.group_size = "groups", 6, 64, 0.05, 4
+    cfg.sampler, cfg.epochs, cfg.batch, cfg.lr, cfg.group_size = "groups", 12, 64, 0.05, 4
     torch.manual_seed(0)
     net = ReachabilityNet(cfg.g_width, 64)
     hist = train_rnet_groups(net, [frames[:300], frames[300:]], cfg, rng)

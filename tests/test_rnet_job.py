@@ -29,3 +29,19 @@ def test_rnet_train_names_a_bad_sampler(tmp_path):
     r = selfnav("rnet", "train", "--preset", "tiny", "--house", "3", "--out", str(tmp_path / "r"),
                 "--set", "rnet.sampler=triplets")
     assert r.returncode != 0 and "rnet.sampler" in r.stderr
+
+
+def test_rnet_eval_reads_the_r_of_a_training_run(tmp_path):
+    from learner.rnet_job import load_rnet
+
+    from deploy.runtime import run_debug
+    from agent.config import preset
+
+    run_debug(preset("tiny"), 3, str(tmp_path / "t"), n_actors=1, progress=False, quiet=True)
+    net, cfg = load_rnet(str(tmp_path / "t"))
+    assert cfg.preset == "tiny" and not net.training
+    r = selfnav("rnet", "eval", str(tmp_path / "t"), "--json")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "t" / "rnet_eval.json").exists()
+    r = selfnav("rnet", "eval", str(tmp_path / "nothing"))
+    assert r.returncode != 0 and "config.json" in r.stderr
