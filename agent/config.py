@@ -265,8 +265,8 @@ def preset(name: str) -> Config:
                             sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
-            ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2),
-            stages=StageConfig(explore_updates=40, navigate_updates=40, nav_explore_steps=300, nav_steps=300,
+            ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2, warmup_steps=30),
+            stages=StageConfig(explore_updates=60, navigate_updates=50, nav_explore_steps=300, nav_steps=300,
                                eval_goals=30),
         ).validate()
     if name == "quick":
