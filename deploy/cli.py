@@ -397,13 +397,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     rp = sub.add_parser("reproduce", help="train and evaluate every method on every house; write report.md/json "
                         "and plots")
-    rp.add_argument("--preset", default="cpu", choices=PRESETS)
+    rp.add_argument("--preset", default="cpu", choices=PRESETS, help="config preset of every method (default cpu)")
     rp.add_argument("--houses", default="0", help="comma-separated house seeds (default 0)")
     rp.add_argument("--out", required=True, help="output folder (finished parts are reused when rerun)")
-    rp.add_argument("--mode", choices=("zenoh", "debug"), default="zenoh")
-    rp.add_argument("--actors", type=int, default=2)
-    rp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE")
-    rp.add_argument("--threads", type=int, default=2)
+    rp.add_argument("--mode", choices=("zenoh", "debug"), default="zenoh",
+                    help="train each method as learner + actors over Zenoh (default) or in one process")
+    rp.add_argument("--actors", type=int, default=2, help="actor processes per training run (default 2)")
+    rp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                    help="override one config field for every method (repeatable)")
+    rp.add_argument("--threads", type=int, default=2, help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
     rp.set_defaults(fn=cmd_reproduce)
 
     db = sub.add_parser("dashboard", help="a Rerun recording of a run: training curves, the map, one episode of "
