@@ -157,6 +157,10 @@ class RuntimeConfig:
     """Learner checkpoints every this many PPO updates (and at each stage end)."""
     send_queue: int = 64
     """Chunks an actor buffers for sending before it drops the oldest (counted)."""
+    learner_timeout_s: float = 60.0
+    """An actor whose learner's liveliness token has gone stops collecting at once (nobody would receive the data)
+    and exits after this many seconds without it; a learner back in time (--resume) is simply carried on with.
+    0 waits forever."""
 
 
 @dataclass

@@ -125,12 +125,37 @@ class ActorWorker:
         self.heartbeat_s = heartbeat_s
         self._last_beat, self._beat_steps = time.monotonic(), 0
         run, me = core.run, core.id
+        self.learner_up: bool | None = None  # None: not seen yet
+        self._learner_gone_at = 0.0
+        self.learner_lost = False  # gone for longer than runtime.learner_timeout_s
         transport.subscribe(keys.all_of(run, "weights"), self.inbox)
         transport.subscribe(keys.control(run), self.inbox)
+        transport.watch_alive(keys.alive(run, "learner", "0"), self._on_learner)
         transport.declare_alive(keys.alive(run, "actor", me))
 
+    def _on_learner(self, key: str, up: bool):
+        if self.learner_up is not None and up != self.learner_up:
+            self.log(f"actor {self.core.id}: learner {'back' if up else 'gone'}")
+        self.learner_up = up
+        if not up:
+            self._learner_gone_at = time.monotonic()
+
+    def _check_learner(self) -> bool:
+        """Whether a learner is there to receive chunks; flags learner_lost after the timeout."""
+        if self.learner_up is not False:
+            return True
+        timeout = self.core.cfg.runtime.learner_timeout_s
+        if timeout > 0 and time.monotonic() - self._learner_gone_at > timeout and not self.learner_lost:
+            self.learner_lost = True
+            self.log(f"actor {self.core.id}: no learner for {timeout:g} s, stopping")
+        return False
+
     def tick(self, wait: float = 0.0) -> int:
-        """Apply what arrived, run one chunk, send it. Returns the messages sent."""
+        """Apply what arrived, run one chunk, send it. Returns the messages sent. Collects nothing while the
+        learner is gone."""
+        if not self._check_learner():
+            time.sleep(wait)  # what arrives stays queued for when the learner is back
+            return 0
         for _, msg in self.inbox.drain(0.0 if self.core.ready() else wait):
             try:
                 self.core.apply(msg)
@@ -158,7 +183,7 @@ class ActorWorker:
                                                   "values": values})))
 
     def stopped(self) -> bool:
-        return self.core.stage == "done"
+        return self.core.stage == "done" or self.learner_lost
 
     def run(self, stop: threading.Event | None = None):
         while not self.stopped() and not (stop and stop.is_set()):

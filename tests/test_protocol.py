@@ -114,3 +114,50 @@ def test_inproc_transport_and_liveliness():
     a.watch_alive("selfnav/r/alive/**", lambda k, up: alive.append((k, up)))
     b.close()
     assert alive == [("selfnav/r/alive/actor/a0", True), ("selfnav/r/alive/actor/a0", False)]
+
+
+def test_actor_stops_collecting_when_its_learner_leaves_and_exits_after_the_timeout():
+    import time
+
+    from actors.core import ActorCore
+    from agent.config import preset
+    from deploy.wiring import ActorWorker
+    from protocol import keys
+
+    cfg = preset("tiny")
+    cfg.runtime.learner_timeout_s = 0.3
+    bus = InProcBus()
+    learner = InProcTransport(bus)
+    learner.declare_alive(keys.alive("r", "learner", "0"))
+    logs = []
+    worker = ActorWorker(InProcTransport(bus), ActorCore(cfg, 1, "r", "a0", seed=0), threaded_send=False,
+                         log=logs.append)
+    assert worker.learner_up is True
+    assert worker.tick() > 0  # stage rnet needs no weights: a walk chunk goes out
+    learner.close()
+    assert worker.learner_up is False and worker.tick() == 0 and not worker.stopped()
+    deadline = time.monotonic() + 5
+    while not worker.stopped() and time.monotonic() < deadline:
+        worker.tick(wait=0.05)
+    assert worker.stopped() and worker.learner_lost
+    assert any("learner gone" in m for m in logs) and any("no learner" in m for m in logs)
+    worker.close()
+
+
+def test_actor_carries_on_when_its_learner_comes_back():
+    from actors.core import ActorCore
+    from agent.config import preset
+    from deploy.wiring import ActorWorker
+    from protocol import keys
+
+    cfg = preset("tiny")
+    bus = InProcBus()
+    first = InProcTransport(bus)
+    first.declare_alive(keys.alive("r", "learner", "0"))
+    worker = ActorWorker(InProcTransport(bus), ActorCore(cfg, 1, "r", "a0", seed=0), threaded_send=False,
+                         log=lambda m: None)
+    first.close()
+    assert worker.tick() == 0
+    InProcTransport(bus).declare_alive(keys.alive("r", "learner", "0"))
+    assert worker.learner_up is True and worker.tick() > 0 and not worker.stopped()
+    worker.close()
