@@ -248,6 +248,8 @@ def _furnish(rng, mats, room_rect_m, kind, z0, keepout, pattern_mats, paintings)
         pw, ph = rng.uniform(0.5, 1.1), rng.uniform(0.4, 0.8)
         zc = z0 + rng.uniform(1.3, 1.7)
         side = int(rng.integers(0, 4))
+        if (y1 - y0 if side < 2 else x1 - x0) < 1.2:  # a wall too short for a painting (a seed that used to fail)
+            continue
         if side < 2:
             c = rng.uniform(y0 + 0.6, y1 - 0.6)
             xw = inner[0] if side == 0 else inner[2] - 0.02

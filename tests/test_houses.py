@@ -29,6 +29,14 @@ def test_default_sizes_doors_and_walls():
         assert len(set(wall_mats)) < len(wall_mats) or len(wall_mats) <= 3
 
 
+def test_seeds_that_once_failed_generate():
+    """Seeds with a room too narrow for a painting used to raise (seed 4 at 5 rooms, the cpu preset's house size)."""
+    for seed, rooms in ((4, 5), (13, 5), (6, 4)):
+        spec = generate_house(seed, n_rooms=rooms)
+        assert len(spec.rooms) == rooms
+        assert HouseSpec.from_json(spec.to_json()) == spec
+
+
 def test_twelve_rooms_and_two_floors():
     big = generate_house(3, n_rooms=12)
     assert len(big.rooms) == 12
