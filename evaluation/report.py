@@ -129,6 +129,13 @@ def _markdown(r: dict, figs: list[str]) -> str:
     return "\n".join(lines)
 
 
+def _smooth(xs: list[float], n: int = 5) -> list[float]:
+    """Trailing mean over the last n values (fewer at the start)."""
+    c = np.cumsum(np.concatenate([[0.0], np.asarray(xs, float)]))
+    i = np.arange(1, len(xs) + 1)
+    return list((c[i] - c[np.maximum(0, i - n)]) / np.minimum(i, n))
+
+
 def _plots(out: str, r: dict) -> list[str]:
     import matplotlib
 
@@ -162,8 +169,11 @@ def _plots(out: str, r: dict) -> list[str]:
     fig, ax = plt.subplots(figsize=(5, 3.6))
     for m, c in r["coverage_curves"].items():
         if c:
-            ax.plot(range(1, len(c) + 1), c, label=LABELS[m])
-    ax.set(title="exploration coverage during training", xlabel="PPO update", ylabel="coverage (m²)")
+            line, = ax.plot(range(1, len(c) + 1), c, alpha=0.25)
+            ax.plot(range(1, len(c) + 1), _smooth(c), color=line.get_color(), label=LABELS[m])
+    ax.set(title="exploration coverage during training (faint: per update; line: mean of the last 5)",
+           xlabel="PPO update", ylabel="coverage (m²)")
+    ax.title.set_fontsize(8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "coverage_curves.png"), dpi=110)
@@ -172,10 +182,10 @@ def _plots(out: str, r: dict) -> list[str]:
 
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
     for name, d in r["ablation"].items():
-        if d["reward"]:
-            ax[0].plot(range(1, len(d["reward"]) + 1), d["reward"], label=name)
-        if d["coverage"]:
-            ax[1].plot(range(1, len(d["coverage"]) + 1), d["coverage"], label=name)
+        for a, ys in ((ax[0], d["reward"]), (ax[1], d["coverage"])):
+            if ys:
+                line, = a.plot(range(1, len(ys) + 1), ys, alpha=0.25)
+                a.plot(range(1, len(ys) + 1), _smooth(ys), color=line.get_color(), label=name)
     ax[0].set(title="intrinsic reward per episode", xlabel="PPO update")
     ax[1].set(title="coverage (m²)", xlabel="PPO update")
     ax[1].legend(fontsize=7)

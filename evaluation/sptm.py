@@ -138,7 +138,9 @@ class SPTMAgent:
             waypoint = self.frames[nxt]
         x = torch.from_numpy(np.ascontiguousarray(obs))[None]
         w = torch.from_numpy(np.ascontiguousarray(waypoint))[None]
-        return int(self.loco(x, w)[0].argmax())
+        # sampled, not argmax: on random-walk labels (2/3 turns) the argmax flips between left and right in place
+        probs = torch.softmax(self.loco(x, w)[0], -1).numpy().astype(np.float64)
+        return int(self.rng.choice(3, p=probs / probs.sum()))
 
 
 def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, quiet: bool = True) -> str:

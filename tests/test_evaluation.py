@@ -123,3 +123,20 @@ def test_sptm_graph_and_locomotion_pairs():
     p = locomotion_pairs(np.array([0, 1, 2, 0, 1, 2, 0, 1, 2, 0]), k_max=3, n=50, rng=np.random.default_rng(0))
     assert ((p[:, 1] - p[:, 0] >= 1) & (p[:, 1] - p[:, 0] <= 3)).all()
     assert (p[:, 2] == np.array([0, 1, 2, 0, 1, 2, 0, 1, 2, 0])[p[:, 0]]).all()
+
+
+def test_sptm_samples_its_action_from_the_locomotion_distribution():
+    import torch
+
+    from agent.nets import ReachabilityNet
+    from evaluation.sptm import LocomotionNet, SPTMAgent
+
+    torch.manual_seed(0)
+    agent = SPTMAgent(ReachabilityNet(0.125, 16), LocomotionNet(32, 32), seed=0)
+    rng = np.random.default_rng(0)
+    frames = rng.integers(0, 255, (21, 32, 32, 3), dtype=np.uint8)
+    for t in range(20):  # the random exploration that builds the graph
+        agent.act(frames[t], t)
+    agent.loco = lambda x, w: torch.tensor([[2.0, 0.0, 0.0]])  # forward with probability e^2 / (e^2 + 2) = 0.79
+    acts = np.array([agent.act(frames[20], 20 + t, goal_view=frames[3]) for t in range(400)])
+    assert 0.72 < (acts == 0).mean() < 0.86 and set(acts) == {0, 1, 2}
