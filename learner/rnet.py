@@ -55,20 +55,17 @@ def group_batch(walk_lens: list[int], groups: int, per_group: int, k: int, rng: 
     if per_group - 1 > 2 * k:
         raise ValueError(f"a group of {per_group} frames cannot fit within k={k} steps of its anchor")
     lens = np.asarray(walk_lens, np.int64)
-    starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
-    if walks_per_batch is None or walks_per_batch >= len(lens):
-        flat = rng.integers(0, lens.sum(), groups)
-        walk = np.searchsorted(starts, flat, side="right") - 1
-    else:
-        chosen = rng.choice(len(lens), walks_per_batch, replace=False, p=lens / lens.sum())
-        sub = lens[chosen]
-        flat = rng.integers(0, sub.sum(), groups)
-        pick = np.searchsorted(np.cumsum(sub), flat, side="right")
-        walk = chosen[pick]
-        flat = flat - (np.cumsum(sub) - sub)[pick] + starts[walk]
-    t0 = flat - starts[walk]
     if lens.min() < per_group:
         raise ValueError(f"a walk of {lens.min()} frames cannot hold a group of {per_group}")
+    starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
+    chosen = np.arange(len(lens))
+    if walks_per_batch is not None and walks_per_batch < len(lens):
+        chosen = rng.choice(len(lens), walks_per_batch, replace=False, p=lens / lens.sum())
+    ends = np.cumsum(lens[chosen])
+    flat = rng.integers(0, ends[-1], groups)  # uniform over the chosen walks' frames
+    pick = np.searchsorted(ends, flat, side="right")
+    walk = chosen[pick]
+    t0 = flat - (ends - lens[chosen])[pick]
     offs = np.array([o for o in range(-k, k + 1) if o != 0])
     rows = []
     for w, a in zip(walk, t0):  # partners inside the walk, distinct
@@ -118,6 +115,12 @@ def augment_frames(x: torch.Tensor, shift: int, gen: torch.Generator) -> torch.T
     return xf.clamp_(0, 255).round_().to(torch.uint8).permute(0, 2, 3, 1).contiguous()
 
 
+def group_steps(cfg, walk_lens: list[int]) -> tuple[int, int]:
+    """(groups per step, steps per epoch) of the "groups" sampler: an epoch embeds as many frames as the walks hold."""
+    groups = max(2, cfg.batch // cfg.group_size)
+    return groups, max(1, sum(walk_lens) // (groups * cfg.group_size))
+
+
 def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: np.random.Generator,
                       progress=None, start_epoch: int = 0, opt_state: dict | None = None,
                       on_epoch=None) -> list[dict]:
@@ -130,9 +133,8 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
         opt.load_state_dict(opt_state)
     frames_t = torch.from_numpy(np.concatenate(walks))
     lens = [len(w) for w in walks]
-    groups = max(2, cfg.batch // cfg.group_size)
+    groups, steps = group_steps(cfg, lens)
     gen = torch.Generator().manual_seed(int(rng.integers(0, 2**31 - 1)))
-    steps = max(1, sum(lens) // (groups * cfg.group_size))
     history = []
     for epoch in range(start_epoch, cfg.epochs):
         net.train()
@@ -238,9 +240,8 @@ def fit_rnet(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: np.random.
     left = max(0, cfg.epochs - start_epoch)
     if cfg.sampler == "groups":
         if progress is not None:
-            groups = max(2, cfg.batch // cfg.group_size)
-            per_epoch = max(1, sum(len(w) for w in walks) // (groups * cfg.group_size)) * groups * cfg.group_size
-            progress.reset(total=left * per_epoch)
+            groups, steps = group_steps(cfg, [len(w) for w in walks])
+            progress.reset(total=left * steps * groups * cfg.group_size)
             progress.unit = "frame"
         return train_rnet_groups(net, walks, cfg, rng, progress, start_epoch, opt_state, on_epoch)
     frames, pairs = stack_walk_pairs(walks, cfg.pairs_per_walk, cfg.k, cfg.gamma, pair_rng or rng)
