@@ -54,11 +54,17 @@ def _override_args(overrides: dict) -> list[str]:
 
 
 def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
-                 extra_overrides: list[str], log) -> str:
+                 extra_overrides: list[str], log, timer: PartTimer | None = None) -> str:
     run = os.path.join(folder, name)
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
+    with timer(f"train {name}") if timer else contextlib.nullcontext():
+        _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log)
+    return run
+
+
+def _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log):
     overrides, init = METHODS[name]
     init_arg = None
     if init is not None:
@@ -77,12 +83,11 @@ def train_method(name: str, base: Config, preset_name: str, house, folder: str, 
         rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg)
         if rc != 0:
             raise RuntimeError(f"{name}: training exited with {rc} (see {run}/log.txt)")
-    return run
 
 
 class PartTimer:
-    """Wall-clock seconds per part of a house's reproduction, kept in a JSON file across reruns: a part is timed
-    when it runs (a reused part keeps the time it first took)."""
+    """Wall-clock seconds per part of a house's reproduction, kept in a JSON file across reruns. Callers time a part
+    only when it runs, so a reused part keeps the time it first took."""
 
     def __init__(self, path: str):
         self.path = path
@@ -95,9 +100,7 @@ class PartTimer:
     def __call__(self, part: str):
         t0 = time.time()
         yield
-        dt = time.time() - t0
-        if part not in self.parts or dt > 1.0:  # a reuse takes well under a second: keep the first measurement
-            self.parts[part] = round(dt, 1)
+        self.parts[part] = round(time.time() - t0, 1)
         atomic_write_text(self.path, json.dumps(self.parts, indent=1))
 
 
@@ -145,8 +148,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         os.makedirs(folder, exist_ok=True)
         timer = PartTimer(os.path.join(folder, "timings.json"))
         for name in METHODS:
-            with timer(f"train {name}"):
-                train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log)
+            train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log, timer)
         from evaluation.sptm import train_sptm_job
 
         sptm_out = os.path.join(folder, "sptm")

@@ -104,12 +104,16 @@ def load_rnet(folder: str) -> tuple[ReachabilityNet, Config]:
     return net, cfg
 
 
+def walk_nodes(geo, walks) -> np.ndarray:
+    """The navigable-grid node of every stacked walk frame's position (-1 off the grid)."""
+    return np.array([-1 if n is None else n for n in map(geo.state_node, (s for w in walks for s in w.states))])
+
+
 def geodesic_pairs(env, walks, rng, n: int, near: float = 1.0, far: float = 3.0, anchors: int = 60) -> np.ndarray:
     """Balanced pairs labelled by true geodesic distance between the frames' positions: 1 if <= near, 0 if >= far.
     Indices refer to the stacked frames of `walks`."""
     geo = env.unwrapped.geometry
-    states = [s for w in walks for s in w.states]
-    nodes = np.array([-1 if n is None else n for n in map(geo.state_node, states)])
+    nodes = walk_nodes(geo, walks)
     pos, neg = [], []
     for a in rng.choice(np.flatnonzero(nodes >= 0), size=min(anchors, int((nodes >= 0).sum())), replace=False):
         d = geo.distance_field(int(nodes[a]))
@@ -130,8 +134,7 @@ def label_ceiling(env, walks, pairs: np.ndarray) -> dict:
     positions, d chosen on the same pairs). Random walks revisit places, so some pairs >= gamma*k steps apart stand
     side by side: no R reaches much above this figure."""
     geo = env.unwrapped.geometry
-    states = [s for w in walks for s in w.states]
-    nodes = np.array([-1 if n is None else n for n in map(geo.state_node, states)])
+    nodes = walk_nodes(geo, walks)
     d = np.full(len(pairs), np.inf)
     for a in np.unique(pairs[:, 0]):
         rows = np.flatnonzero(pairs[:, 0] == a)
