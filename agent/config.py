@@ -145,6 +145,8 @@ class StageConfig:
     trained on the evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
     eval_goals: int = 100
     """Goals in a house's eval set (the paper: 100)."""
+    coverage_episodes: int = 10
+    """Exploration episodes from the entrance whose mean coverage an evaluation reports."""
 
 
 @dataclass
@@ -218,6 +220,8 @@ class Config:
             errs.append(f"stages.nav_goals must be memory or evalset, got {st.nav_goals!r}")
         if st.explore_updates < 1 or st.navigate_updates < 0:
             errs.append("stages.explore_updates must be at least 1 and stages.navigate_updates at least 0")
+        if st.eval_goals < 1 or st.coverage_episodes < 1:
+            errs.append("stages.eval_goals and stages.coverage_episodes must be at least 1")
         if self.runtime.chunk_len < 1 or self.runtime.envs_per_actor < 1:
             errs.append("runtime.chunk_len and runtime.envs_per_actor must be at least 1")
         if errs:
@@ -270,8 +274,8 @@ def preset(name: str) -> Config:
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2, warmup_steps=30),
-            stages=StageConfig(explore_updates=60, navigate_updates=50, nav_explore_steps=300, nav_steps=300,
-                               eval_goals=30),
+            stages=StageConfig(explore_updates=100, navigate_updates=50, nav_explore_steps=300, nav_steps=300,
+                               eval_goals=100),
         ).validate()
     if name == "quick":
         return Config(
@@ -283,7 +287,7 @@ def preset(name: str) -> Config:
             policy=PolicyConfig(max_age=200),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=150, minibatches=2, warmup_steps=20),
             stages=StageConfig(explore_updates=6, navigate_updates=6, nav_explore_steps=150, nav_steps=150,
-                               eval_goals=10),
+                               eval_goals=10, coverage_episodes=3),
             runtime=RuntimeConfig(envs_per_actor=2, chunk_len=50, checkpoint_every=3),
         ).validate()
     if name == "tiny":
@@ -296,7 +300,7 @@ def preset(name: str) -> Config:
             policy=PolicyConfig(d_model=16, heads=2, ffn=32, max_age=40),
             ppo=PPOConfig(episodes_per_batch=2, episode_len=40, minibatches=1, epochs=1, warmup_steps=2),
             stages=StageConfig(explore_updates=1, navigate_updates=1, nav_explore_steps=30, nav_steps=30,
-                               eval_goals=3),
+                               eval_goals=3, coverage_episodes=2),
             runtime=RuntimeConfig(envs_per_actor=1, chunk_len=20, checkpoint_every=1),
         ).validate()
     raise ValueError(f"unknown preset {name!r}: choose paper, cpu or tiny")

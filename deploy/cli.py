@@ -244,11 +244,14 @@ def cmd_eval(a) -> int:
 def cmd_reproduce(a) -> int:
     import torch
 
-    from evaluation.reproduce import reproduce
+    from evaluation.reproduce import StaleRunError, reproduce
 
     torch.set_num_threads(a.threads)
     houses = [h.strip() for h in a.houses.split(",") if h.strip()]
-    rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides)
+    try:
+        rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides)
+    except StaleRunError as e:
+        raise SystemExit(f"selfnav reproduce: {e}")
     print(json.dumps({"out": a.out, "spl_mean": {m: v["mean"] for m, v in rep["table"]["spl"].items()},
                       "coverage_mean": {m: v["mean"] for m, v in rep["coverage_m2"].items()}}, indent=1))
     return 0

@@ -81,7 +81,7 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
                                     "coverage": curves.get("ec", [])}}
     st = cfg.stages
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
-              "eval_goals": st.eval_goals, "explore_updates": st.explore_updates,
+              "eval_goals": st.eval_goals, "coverage_episodes": st.coverage_episodes, "explore_updates": st.explore_updates,
               "navigate_updates": st.navigate_updates, "table": table, "coverage_m2": coverage,
               "coverage_curves": curves, "ablation": ablation, "checks": paper_checks(table, coverage),
               "timings_s": timings or {}, "per_goal": breakdown}
@@ -102,7 +102,8 @@ def _markdown(r: dict, figs: list[str]) -> str:
              f"Houses {', '.join(houses)}; {r['eval_goals']} eval goals per house; each navigation episode: "
              f"{r['explore_steps']} exploration steps then {r['nav_steps']} navigation steps (goal switching on "
              f"success within 1 m); {r['explore_updates']} exploration and {r['navigate_updates']} navigation PPO "
-             "updates per method.", ""]
+             f"updates per method; coverage is the mean of {r.get('coverage_episodes', 3)} exploration episodes of "
+             f"{r['explore_steps']} steps from the entrance.", ""]
     for metric, title in (("spl", "SPL (%)"), ("success", "Success rate (%)")):
         lines += [f"## {title}", "", head.rstrip("\n")]
         for m in NAV_ROWS:

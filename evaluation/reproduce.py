@@ -53,9 +53,33 @@ def _override_args(overrides: dict) -> list[str]:
     return out
 
 
+class StaleRunError(ValueError):
+    """A run folder or eval set under --out was made with another config than this command's."""
+
+
+def config_mismatch(run: str, cfg: Config) -> list[str]:
+    """The config fields (runtime aside) in which the run folder's saved config.json differs from cfg; [] if none or
+    if the run has no config yet."""
+    path = os.path.join(run, "config.json")
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        saved = Config.from_dict(json.load(f)).to_dict()
+    want = Config.from_dict(json.loads(cfg.to_json())).to_dict()
+    return [f"{sec}.{k}: run has {saved[sec][k]!r}, this command {want[sec][k]!r}"
+            for sec in want if isinstance(want[sec], dict) and sec != "runtime"
+            for k in want[sec] if saved[sec][k] != want[sec][k]] + \
+        ([f"preset: run has {saved['preset']!r}, this command {want['preset']!r}"]
+         if saved["preset"] != want["preset"] else [])
+
+
 def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
                  extra_overrides: list[str], log, timer: PartTimer | None = None) -> str:
     run = os.path.join(folder, name)
+    diff = config_mismatch(run, method_config(base, METHODS[name][0]))
+    if diff:  # reusing or resuming it would mix two configs in one report
+        raise StaleRunError(f"{run} was trained with another config; use another --out or remove it:\n  " +
+                         "\n  ".join(diff))
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
@@ -104,8 +128,21 @@ class PartTimer:
         atomic_write_text(self.path, json.dumps(self.parts, indent=1))
 
 
-def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: PartTimer | None = None) -> dict:
+def check_eval_set(folder: str, base: Config) -> str:
+    """The house's eval set path; an existing set must have the config's number of goals."""
     es_path = os.path.join(folder, "evalset.npz")
+    if os.path.exists(es_path):
+        from evaluation.evalset import EvalSet
+
+        n = len(EvalSet.load(es_path))
+        if n != base.stages.eval_goals:
+            raise StaleRunError(f"{es_path} has {n} goals, this command's config stages.eval_goals="
+                             f"{base.stages.eval_goals}; use another --out or remove it")
+    return es_path
+
+
+def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: PartTimer | None = None) -> dict:
+    es_path = check_eval_set(folder, base)
     results = {}
     for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
         out = os.path.join(folder, name if name != "random" else "random", "eval.json")
@@ -147,6 +184,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
         timer = PartTimer(os.path.join(folder, "timings.json"))
+        check_eval_set(folder, base)  # before hours of training, not after
         for name in METHODS:
             train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log, timer)
         from evaluation.sptm import train_sptm_job

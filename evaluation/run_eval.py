@@ -33,12 +33,14 @@ def get_eval_set(path: str, env, house, n: int) -> EvalSet:
     return es
 
 
-def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None = None, coverage_episodes: int = 3,
-             seed: int = 0, quiet: bool = False, navigate: bool = True) -> dict:
-    """Coverage of `coverage_episodes` exploration episodes and (navigate=True) the navigation protocol."""
+def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None = None,
+             coverage_episodes: int | None = None, seed: int = 0, quiet: bool = False, navigate: bool = True) -> dict:
+    """Coverage of `coverage_episodes` (default stages.coverage_episodes) exploration episodes and (navigate=True)
+    the navigation protocol."""
     env = eval_env(house, cfg)
     es = get_eval_set(eval_set_path, env, house, n_goals or cfg.stages.eval_goals)
     st = cfg.stages
+    coverage_episodes = coverage_episodes or st.coverage_episodes
     covs = [explore_episode(env, agent, st.nav_explore_steps, seed=seed + k)[0] for k in range(coverage_episodes)]
     nav = {}
     if navigate:

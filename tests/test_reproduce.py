@@ -1,7 +1,9 @@
 import json
 import os
 
-from evaluation.reproduce import METHODS, reproduce
+import pytest
+
+from evaluation.reproduce import METHODS, StaleRunError, reproduce
 from evaluation.report import EXPLORE_ROWS, NAV_ROWS
 
 
@@ -31,6 +33,13 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     again = reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True)
     assert again["table"] == rep["table"]
     assert os.path.getmtime(os.path.join(out, "house_1", "ours_dense", "checkpoints", "final.pt")) == before
+    # another config on the same --out is refused, naming what differs, before anything is trained or overwritten
+    with pytest.raises(StaleRunError, match=r"stages\.explore_updates: run has 1, this command 2"):
+        reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True, overrides=["stages.explore_updates=2"])
+    with pytest.raises(StaleRunError, match="has 3 goals"):
+        reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True, overrides=["stages.eval_goals=4"])
+    assert os.path.getmtime(os.path.join(out, "house_1", "ours_dense", "checkpoints", "final.pt")) == before
+    assert json.load(open(os.path.join(out, "report.json")))["table"] == rep["table"]
 
 
 def test_paper_checks_hand_made():
