@@ -12,16 +12,26 @@ def success_rate(success) -> float:
     return float(s.mean()) if len(s) else float("nan")
 
 
+def spl_terms(success, shortest, walked) -> np.ndarray:
+    """Per goal: s_i l_i / max(l_i, d_i); a goal with l_i = 0 counts as 1 when reached."""
+    s = np.asarray(success, bool)
+    l, d = np.asarray(shortest, float), np.asarray(walked, float)
+    denom = np.maximum(l, d)
+    ratio = np.where(denom > 0, l / np.where(denom > 0, denom, 1.0), 1.0)
+    return np.where(s, ratio, 0.0)
+
+
 def spl(success, shortest, walked) -> float:
     """SPL = 1/N sum_i s_i l_i / max(l_i, d_i) (Anderson et al. 2018): l_i the shortest path from where the agent
     was when goal i was given, d_i the length it walked. A goal with l_i = 0 counts as 1 when reached."""
-    s = np.asarray(success, bool)
-    l, d = np.asarray(shortest, float), np.asarray(walked, float)
-    if not len(s):
-        return float("nan")
-    denom = np.maximum(l, d)
-    ratio = np.where(denom > 0, l / np.where(denom > 0, denom, 1.0), 1.0)
-    return float(np.mean(np.where(s, ratio, 0.0)))
+    terms = spl_terms(success, shortest, walked)
+    return float(np.mean(terms)) if len(terms) else float("nan")
+
+
+def standard_error(values) -> float | None:
+    """Standard error of the mean of `values` (sample std / sqrt n); None with fewer than two values."""
+    v = np.asarray(values, float)
+    return float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else None
 
 
 def breakdown(success, shortest, walked, buckets=DISTANCE_BUCKETS) -> list[dict]:

@@ -9,6 +9,7 @@ import os
 import numpy as np
 
 from agent.config import Config
+from evaluation.metrics import spl_terms, standard_error
 from learner.checkpoint import atomic_write_text
 
 NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
@@ -40,24 +41,59 @@ def _avg_curve(curves):
     return [float(np.mean([c[i] for c in curves])) for i in range(n)]
 
 
-def paper_checks(table: dict, coverage: dict) -> list[dict]:
-    """The paper's claims (section 4) checked on the mean SPL and coverage: each with the measured values and
-    whether it holds (None when a value is missing)."""
+def _margin(a, b, se_a, se_b, k: float = 1.0):
+    """(a - k b) in units of its standard error (a and b independent); None when a value or an error is missing."""
+    if None in (a, b, se_a, se_b):
+        return None
+    se = float(np.hypot(se_a, k * se_b))
+    return None if se == 0 else (a - k * b) / se
+
+
+def paper_checks(table: dict, coverage: dict, table_se: dict | None = None, coverage_se: dict | None = None
+                 ) -> list[dict]:
+    """The paper's claims (section 4) checked on the mean SPL and coverage: each with the measured values, whether
+    it holds (None when a value is missing) and `margin_se`, the margin (left minus right side) in standard errors
+    (None without errors)."""
     spl = {m: table["spl"][m]["mean"] for m in NAV_ROWS}
     cov = {m: coverage[m]["mean"] for m in EXPLORE_ROWS}
+    spl_se = {m: (table_se or {}).get("spl", {}).get(m, {}).get("mean") for m in NAV_ROWS}
+    cov_se = {m: (coverage_se or {}).get(m, {}).get("mean") for m in EXPLORE_ROWS}
     checks = []
+
+    def check(claim, a, b, holds, se_a, se_b, k=1.0):
+        checks.append({"claim": claim, "values": [a, b], "holds": None if None in (a, b) else holds(a, b),
+                       "margin_se": _margin(a, b, se_a, se_b, k)})
+
     order = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
     for a, b in zip(order, order[1:]):
-        checks.append({"claim": f"SPL {LABELS[a]} > {LABELS[b]}", "values": [spl[a], spl[b]],
-                       "holds": None if None in (spl[a], spl[b]) else spl[a] > spl[b]})
-    checks.append({"claim": "SPL Ours-dense >= 2 x Random", "values": [spl["ours_dense"], spl["random"]],
-                   "holds": None if None in (spl["ours_dense"], spl["random"]) else
-                   spl["ours_dense"] >= 2 * spl["random"]})
-    o, t, e = cov["ours_dense"], cov["supervised_explore"], cov["ec"]
-    checks.append({"claim": "coverage Ours within 10% of the supervised topline", "values": [o, t],
-                   "holds": None if None in (o, t) else o >= 0.9 * t})
-    checks.append({"claim": "coverage Ours > EC", "values": [o, e], "holds": None if None in (o, e) else o > e})
+        check(f"SPL {LABELS[a]} > {LABELS[b]}", spl[a], spl[b], lambda x, y: x > y, spl_se[a], spl_se[b])
+    check("SPL Ours-dense >= 2 x Random", spl["ours_dense"], spl["random"], lambda x, y: x >= 2 * y,
+          spl_se["ours_dense"], spl_se["random"], 2.0)
+    check("coverage Ours within 10% of the supervised topline", cov["ours_dense"], cov["supervised_explore"],
+          lambda x, y: x >= 0.9 * y, cov_se["ours_dense"], cov_se["supervised_explore"], 0.9)
+    check("coverage Ours > EC", cov["ours_dense"], cov["ec"], lambda x, y: x > y, cov_se["ours_dense"], cov_se["ec"])
     return checks
+
+
+def _errors(results: dict, houses: list, rows, values) -> dict:
+    """Per method: the standard error per house of values(result) and that of the mean over houses."""
+    out = {}
+    for m in rows:
+        per = {h: standard_error(values(results[h][m])) if m in results[h] else None for h in houses}
+        per["mean"] = (float(np.sqrt(sum(per[h] ** 2 for h in houses))) / len(houses)
+                       if all(per[h] is not None for h in houses) else None)
+        out[m] = per
+    return out
+
+
+def _goal_values(metric: str):
+    def values(res):
+        goals = res.get("goals") or []
+        if metric == "success":
+            return [float(g["success"]) for g in goals]
+        return spl_terms([g["success"] for g in goals], [g["shortest_m"] for g in goals],
+                         [g["walked_m"] for g in goals])
+    return values
 
 
 def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None) -> dict:
@@ -79,11 +115,16 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
                                     "coverage": curves.get("ours_dense", [])},
                 "continuous (EC)": {"reward": _avg_curve(_curves(out, houses, "ec", "reward/ec")),
                                     "coverage": curves.get("ec", [])}}
+    table_se = {metric: _errors(results, houses, NAV_ROWS, _goal_values(metric)) for metric in ("spl", "success")}
+    coverage_se = _errors(results, houses, EXPLORE_ROWS, lambda res: res.get("coverage_m2_episodes") or [])
+    episodes = sorted({len(results[h][m].get("coverage_m2_episodes") or []) for h in houses for m in EXPLORE_ROWS
+                       if m in results[h]})
     st = cfg.stages
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
-              "eval_goals": st.eval_goals, "coverage_episodes": st.coverage_episodes, "explore_updates": st.explore_updates,
-              "navigate_updates": st.navigate_updates, "table": table, "coverage_m2": coverage,
-              "coverage_curves": curves, "ablation": ablation, "checks": paper_checks(table, coverage),
+              "eval_goals": st.eval_goals, "coverage_episodes": episodes, "explore_updates": st.explore_updates,
+              "navigate_updates": st.navigate_updates, "table": table, "table_se": table_se,
+              "coverage_m2": coverage, "coverage_se": coverage_se, "coverage_curves": curves, "ablation": ablation,
+              "checks": paper_checks(table, coverage, table_se, coverage_se),
               "timings_s": timings or {}, "per_goal": breakdown}
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
@@ -91,8 +132,11 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
     return report
 
 
-def _fmt(v, pct=True):
-    return "—" if v is None else (f"{100 * v:.1f}" if pct else f"{v:.1f}")
+def _fmt(v, pct=True, se=None):
+    if v is None:
+        return "—"
+    k = 100 if pct else 1
+    return f"{k * v:.1f}" + ("" if se is None else f" ± {k * se:.1f}")
 
 
 def _markdown(r: dict, figs: list[str]) -> str:
@@ -102,23 +146,28 @@ def _markdown(r: dict, figs: list[str]) -> str:
              f"Houses {', '.join(houses)}; {r['eval_goals']} eval goals per house; each navigation episode: "
              f"{r['explore_steps']} exploration steps then {r['nav_steps']} navigation steps (goal switching on "
              f"success within 1 m); {r['explore_updates']} exploration and {r['navigate_updates']} navigation PPO "
-             f"updates per method; coverage is the mean of {r.get('coverage_episodes', 3)} exploration episodes of "
-             f"{r['explore_steps']} steps from the entrance.", ""]
+             f"updates per method; coverage is the mean of {'/'.join(map(str, r['coverage_episodes']))} exploration "
+             f"episodes of {r['explore_steps']} steps from the entrance. ± is one standard error of the mean, over the "
+             "goals (navigation) or the episodes (coverage); a house mean's error combines those of its houses.", ""]
     for metric, title in (("spl", "SPL (%)"), ("success", "Success rate (%)")):
         lines += [f"## {title}", "", head.rstrip("\n")]
         for m in NAV_ROWS:
-            row = r["table"][metric][m]
-            lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[h]) for h in houses) + f" | {_fmt(row['mean'])} |")
+            row, se = r["table"][metric][m], r["table_se"][metric][m]
+            lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[k], True, se[k]) for k in [*houses, "mean"]) + " |")
         lines.append("")
     lines += ["## Exploration coverage (m², after the exploration episode)", "", head.rstrip("\n")]
     for m in EXPLORE_ROWS:
-        row = r["coverage_m2"][m]
-        lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[h], False) for h in houses) +
-                     f" | {_fmt(row['mean'], False)} |")
-    lines += ["", "## The paper's claims, checked on the means", "", "| claim | values | holds |", "|---|---|---|"]
+        row, se = r["coverage_m2"][m], r["coverage_se"][m]
+        lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[k], False, se[k]) for k in [*houses, "mean"]) + " |")
+    lines += ["", "## The paper's claims, checked on the means", "",
+              "margin: the left side minus the right side (for a ratio claim, minus the ratio times it) in standard "
+              "errors; within ±2 the data do not settle the claim either way.", "",
+              "| claim | values | holds | margin (SE) |", "|---|---|---|---|"]
     for c in r["checks"]:
         vals = ", ".join("—" if v is None else f"{v:.3f}" for v in c["values"])
-        lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} |")
+        margin = "—" if c.get("margin_se") is None else f"{c['margin_se']:+.1f}"
+        lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} "
+                     f"| {margin} |")
     if r["timings_s"]:
         lines += ["", "## Time (wall clock, seconds, as first measured; reused parts keep their time)", "",
                   "| house | part | s |", "|---|---|---|"]

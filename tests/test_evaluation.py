@@ -140,3 +140,11 @@ def test_sptm_samples_its_action_from_the_locomotion_distribution():
     agent.loco = lambda x, w: torch.tensor([[2.0, 0.0, 0.0]])  # forward with probability e^2 / (e^2 + 2) = 0.79
     acts = np.array([agent.act(frames[20], 20 + t, goal_view=frames[3]) for t in range(400)])
     assert 0.72 < (acts == 0).mean() < 0.86 and set(acts) == {0, 1, 2}
+
+
+def test_standard_error_hand_made():
+    from evaluation.metrics import spl_terms, standard_error
+
+    assert standard_error([1.0, 0.0, 1.0, 0.0]) == pytest.approx(np.std([1, 0, 1, 0], ddof=1) / 2)  # 0.2887
+    assert standard_error([0.3]) is None
+    assert list(spl_terms([True, True, False], [4.0, 2.0, 3.0], [4.0, 4.0, 1.0])) == [1.0, 0.5, 0.0]

@@ -1,6 +1,7 @@
 import json
 import os
 
+import numpy as np
 import pytest
 
 from evaluation.reproduce import METHODS, StaleRunError, reproduce
@@ -17,6 +18,10 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert all(rep["coverage_m2"][m]["1"] > 0 for m in EXPLORE_ROWS)
     assert all(rep["coverage_curves"][m] for m in EXPLORE_ROWS if m != "random")
     assert len(rep["checks"]) == 7 and all(c["holds"] in (True, False) for c in rep["checks"])
+    # standard errors over the 3 goals and the coverage episodes, and each claim's margin in them
+    assert all(rep["table_se"][k][m]["1"] is not None for k in ("spl", "success") for m in NAV_ROWS)
+    assert all(rep["coverage_se"][m]["1"] is not None for m in EXPLORE_ROWS)
+    assert rep["coverage_episodes"] == [2]
     parts = rep["timings_s"]["1"]
     assert {"train ours_dense", "train sptm", "eval ours_dense", "eval random"} <= set(parts)
     assert all(v >= 0 for v in parts.values())
@@ -57,3 +62,21 @@ def test_paper_checks_hand_made():
     table["spl"]["sptm"]["mean"] = None
     checks = {c["claim"]: c["holds"] for c in paper_checks(table, {m: {"mean": v} for m, v in cov.items()})}
     assert checks["SPL SPTM > Random"] is None
+
+
+def test_paper_checks_margins_in_standard_errors():
+    from evaluation.report import paper_checks
+
+    spl = {"ours_dense": 0.5, "ours_sparse": 0.4, "supervised_nav": 0.45, "sptm": 0.2, "random": 0.1}
+    table = {"spl": {m: {"mean": v} for m, v in spl.items()}}
+    cov = {m: {"mean": v} for m, v in
+           {"random": 10.0, "ec": 20.0, "no_memory": 18.0, "ours_dense": 27.0, "supervised_explore": 31.0}.items()}
+    se = {"spl": {m: {"mean": 0.05} for m in spl}}
+    cov_se = {m: {"mean": 1.0} for m in cov}
+    c = {c["claim"]: c["margin_se"] for c in paper_checks(table, cov, se, cov_se)}
+    assert c["SPL Ours-dense > Ours-sparse"] == pytest.approx(0.1 / np.hypot(0.05, 0.05))
+    assert c["SPL Ours-sparse > Supervised"] == pytest.approx(-0.05 / np.hypot(0.05, 0.05))
+    assert c["SPL Ours-dense >= 2 x Random"] == pytest.approx(0.3 / np.hypot(0.05, 0.1))
+    assert c["coverage Ours within 10% of the supervised topline"] == pytest.approx((27 - 27.9) / np.hypot(1, 0.9))
+    assert c["coverage Ours > EC"] == pytest.approx(7 / np.hypot(1, 1))
+    assert all(c["margin_se"] is None for c in paper_checks(table, cov))  # no errors, no margins
