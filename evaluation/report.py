@@ -34,6 +34,18 @@ def _curves(out: str, houses, method: str, key: str) -> list[list[float]]:
     return res
 
 
+def _stage_steps(out: str, houses, method: str = "ours_dense") -> list[int]:
+    """Environment steps into the exploration stage at each of its updates (the first house's run)."""
+    for h in houses:
+        path = os.path.join(out, f"house_{h}", method, "metrics.jsonl")
+        if os.path.exists(path):
+            rows = [json.loads(line) for line in open(path)]
+            start = [r["env_steps"] for r in rows if r["stage"] == "rnet"]
+            steps = [r["env_steps"] for r in rows if r["stage"] == "explore"]
+            return [s - (start[-1] if start else 0) for s in steps]
+    return []
+
+
 def _avg_curve(curves):
     if not curves or not all(curves):
         return []
@@ -123,7 +135,8 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
               "eval_goals": st.eval_goals, "coverage_episodes": episodes, "explore_updates": st.explore_updates,
               "navigate_updates": st.navigate_updates, "table": table, "table_se": table_se,
-              "coverage_m2": coverage, "coverage_se": coverage_se, "coverage_curves": curves, "ablation": ablation,
+              "coverage_m2": coverage, "coverage_se": coverage_se, "coverage_curves": curves,
+              "curve_env_steps": _stage_steps(out, houses), "ablation": ablation,
               "checks": paper_checks(table, coverage, table_se, coverage_se),
               "timings_s": timings or {}, "per_goal": breakdown}
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
@@ -216,13 +229,21 @@ def _plots(out: str, r: dict) -> list[str]:
     plt.close(fig)
     files.append("navigation_by_distance.png")
 
+    steps = r.get("curve_env_steps") or []
+
+    def xs(n):  # thousands of exploration steps where every update's steps are known, else the update index
+        return ([v / 1000 for v in steps[:n]], "exploration steps (thousands)") if len(steps) >= n else \
+            (list(range(1, n + 1)), "PPO update")
+
     fig, ax = plt.subplots(figsize=(5, 3.6))
     for m, c in r["coverage_curves"].items():
         if c:
-            line, = ax.plot(range(1, len(c) + 1), c, alpha=0.25)
-            ax.plot(range(1, len(c) + 1), _smooth(c), color=line.get_color(), label=LABELS[m])
+            x, xlabel = xs(len(c))
+            line, = ax.plot(x, c, alpha=0.25)
+            ax.plot(x, _smooth(c), color=line.get_color(), label=LABELS[m])
+            ax.set_xlabel(xlabel)
     ax.set(title="exploration coverage during training (faint: per update; line: mean of the last 5)",
-           xlabel="PPO update", ylabel="coverage (m²)")
+           ylabel="coverage (m²)")
     ax.title.set_fontsize(8)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -234,10 +255,12 @@ def _plots(out: str, r: dict) -> list[str]:
     for name, d in r["ablation"].items():
         for a, ys in ((ax[0], d["reward"]), (ax[1], d["coverage"])):
             if ys:
-                line, = a.plot(range(1, len(ys) + 1), ys, alpha=0.25)
-                a.plot(range(1, len(ys) + 1), _smooth(ys), color=line.get_color(), label=name)
-    ax[0].set(title="intrinsic reward per episode", xlabel="PPO update")
-    ax[1].set(title="coverage (m²)", xlabel="PPO update")
+                x, xlabel = xs(len(ys))
+                line, = a.plot(x, ys, alpha=0.25)
+                a.plot(x, _smooth(ys), color=line.get_color(), label=name)
+                a.set_xlabel(xlabel)
+    ax[0].set(title="intrinsic reward per episode")
+    ax[1].set(title="coverage (m²)")
     ax[1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "ablation_bonus.png"), dpi=110)
