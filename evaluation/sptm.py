@@ -4,11 +4,8 @@ random exploration in place of the human demonstration.
 - Memory graph: every frame of the agent's random exploration trajectory is a node; temporal edges join consecutive
   frames; shortcut edges join frames R judges reachable (probability > `shortcut`, at least `min_gap` steps apart).
 - Localisation: the node R finds most reachable from the current view (and from the goal view).
-- Waypoint: the goal view itself when R judges it reachable from the current view (or the agent stands at the goal
-  node); else, along the shortest graph path to the goal node, the farthest of the next `lookahead` nodes that R
-  still judges reachable (at least the next node).
-- A goal that R finds reachable from no memory node is not in the memory (300 random steps see a part of the house
-  only): the agent then walks at random, as the exploration did, until the goal view comes within R's reach.
+- Waypoint: along the shortest graph path to the goal node, the farthest of the next `lookahead` nodes that R still
+  judges reachable (at least the next node).
 - Locomotion: a network that, given the current view and the waypoint's view, predicts the action; trained on
   random-walk pairs (x_t, x_{t+k}), k <= k_max, labelled with the action taken at t.
 
@@ -99,7 +96,6 @@ class SPTMAgent:
         self.frames, self.feats = [], []
         self.keys = None
         self.goal_view, self.dist_to_goal, self.pred = None, None, None
-        self.goal_key, self.goal_in_memory = None, False
 
     @torch.no_grad()
     def _probs(self, g: torch.Tensor, keys: torch.Tensor) -> np.ndarray:
@@ -126,22 +122,16 @@ class SPTMAgent:
         if self.goal_view is None or not np.array_equal(goal_view, self.goal_view):
             self.goal_view = goal_view.copy()
             gg = self.rnet.embed(torch.from_numpy(np.ascontiguousarray(goal_view))[None])[0]
-            pg = self._probs(gg, self.keys)
-            goal_node = int(np.argmax(pg))
+            goal_node = int(np.argmax(self._probs(gg, self.keys)))
             d, pred = shortest_path(self.graph, unweighted=True, indices=goal_node, return_predecessors=True)
             self.dist_to_goal, self.pred, self.goal_node = d, pred, goal_node
-            self.goal_key, self.goal_in_memory = self.rnet.memory_key(gg[None]), bool(pg[goal_node] > self.reach)
         p = self._probs(g, self.keys)
         here = int(np.argmax(p))
         path = [here]  # follow predecessors (pointing towards the goal) from here
         while path[-1] != self.goal_node and len(path) <= self.lookahead and self.pred[path[-1]] >= 0:
             path.append(int(self.pred[path[-1]]))
-        if self._probs(g, self.goal_key)[0] > self.reach:
-            waypoint = self.goal_view  # within reach: head for the goal itself
-        elif not self.goal_in_memory:
-            return int(self.rng.integers(0, 3))  # the goal is nowhere in the memory: walk at random
-        elif here == self.goal_node or not np.isfinite(self.dist_to_goal[here]):
-            waypoint = self.goal_view  # at the goal's node, or disconnected from it: head for the goal itself
+        if not np.isfinite(self.dist_to_goal[here]):
+            waypoint = self.goal_view  # disconnected: head for the goal itself
         else:
             ahead = [n for n in path[1:] if p[n] > self.reach]
             nxt = ahead[-1] if ahead else (path[1] if len(path) > 1 else path[0])

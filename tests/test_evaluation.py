@@ -138,60 +138,8 @@ def test_sptm_samples_its_action_from_the_locomotion_distribution():
     for t in range(20):  # the random exploration that builds the graph
         agent.act(frames[t], t)
     agent.loco = lambda x, w: torch.tensor([[2.0, 0.0, 0.0]])  # forward with probability e^2 / (e^2 + 2) = 0.79
-    agent.reach = 0.0  # every probability is above it: the goal is in the memory and within reach
     acts = np.array([agent.act(frames[20], 20 + t, goal_view=frames[3]) for t in range(400)])
     assert 0.72 < (acts == 0).mean() < 0.86 and set(acts) == {0, 1, 2}
-
-
-def _sptm_after_exploration(probs_fn):
-    import torch
-
-    from agent.nets import ReachabilityNet
-    from evaluation.sptm import LocomotionNet, SPTMAgent
-
-    torch.manual_seed(0)
-    agent = SPTMAgent(ReachabilityNet(0.125, 16), LocomotionNet(32, 32), lookahead=3, seed=0)
-    frames = np.random.default_rng(0).integers(0, 255, (22, 32, 32, 3), dtype=np.uint8)
-    for t in range(20):
-        agent.act(frames[t], t)
-    seen = []
-
-    def loco(x, w):  # records the waypoint it is given; always says forward
-        seen.append(w[0].numpy().copy())
-        return torch.tensor([[10.0, 0.0, 0.0]])
-
-    agent.loco = loco
-    agent._probs = probs_fn.__get__(agent)
-    return agent, frames, seen
-
-
-def test_sptm_walks_at_random_while_the_goal_is_not_in_its_memory():
-    agent, frames, seen = _sptm_after_exploration(lambda self, g, keys: np.full(len(keys), 0.1))
-    acts = np.array([agent.act(frames[20], 20 + t, goal_view=frames[21]) for t in range(300)])
-    assert not seen and all(0.22 < (acts == a).mean() < 0.45 for a in range(3))  # uniform, locomotion unused
-
-
-def test_sptm_heads_for_a_waypoint_on_the_path_then_for_the_goal_in_reach():
-    import torch
-
-    def probs(self, g, keys):  # the current view matches node 5; the goal view node 12 (so it is in the memory)
-        if len(keys) == 1:  # current view against the goal: in reach only after the switch below
-            return np.array([0.9 if self.in_reach else 0.1])
-        out = np.full(len(keys), 0.1)
-        is_goal = torch.equal(g, self._goal_g) if getattr(self, "_goal_g", None) is not None else False
-        out[12 if is_goal else 5] = 0.99
-        out[6:9] = 0.8 if not is_goal else 0.1  # the next nodes on the path are judged reachable
-        return out
-
-    agent, frames, seen = _sptm_after_exploration(probs)
-    agent.in_reach = False
-    embed = agent.rnet.embed
-    agent._goal_g = embed(torch.from_numpy(frames[21])[None])[0]
-    assert agent.act(frames[20], 20, goal_view=frames[21]) == 0
-    assert np.array_equal(seen[-1], frames[8])  # lookahead 3 from node 5 along 6, 7, 8: the farthest in reach
-    agent.in_reach = True
-    agent.act(frames[20], 21, goal_view=frames[21])
-    assert np.array_equal(seen[-1], frames[21])  # the goal view itself
 
 
 def test_standard_error_hand_made():
