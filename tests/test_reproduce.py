@@ -80,3 +80,35 @@ def test_paper_checks_margins_in_standard_errors():
     assert c["coverage Ours within 10% of the supervised topline"] == pytest.approx((27 - 27.9) / np.hypot(1, 0.9))
     assert c["coverage Ours > EC"] == pytest.approx(7 / np.hypot(1, 1))
     assert all(c["margin_se"] is None for c in paper_checks(table, cov))  # no errors, no margins
+
+
+def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    from evaluation.reproduce import PartTimer
+
+    path = str(tmp_path / "timings.json")
+    # a process killed with -9 in the middle of a part: only the heartbeat file knows how long it ran
+    code = ("import time; from evaluation.reproduce import PartTimer\n"
+            f"t = PartTimer({path!r}, beat_s=0.05)\n"
+            "with t('train x'):\n    time.sleep(60)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code])
+    deadline = time.time() + 30
+    partial = str(tmp_path / "timings.partial.json")
+    while time.time() < deadline and not (os.path.exists(partial) and json.load(open(partial)).get("train x", 0) >= 0.5):
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait(10)
+    spent = json.load(open(partial))["train x"]
+    assert spent >= 0.5 and not os.path.exists(path)
+    t = PartTimer(path, beat_s=0.05)
+    with t("train x"):  # the resumed run
+        time.sleep(0.2)
+    assert t.parts["train x"] >= spent + 0.2 and json.load(open(path)) == t.parts
+    assert "train x" not in json.load(open(partial))
+    with pytest.raises(KeyboardInterrupt):  # an interruption that Python sees is kept too
+        with t("eval y"):
+            raise KeyboardInterrupt
+    assert "eval y" in json.load(open(partial)) and "eval y" not in json.load(open(path))
