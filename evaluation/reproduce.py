@@ -20,11 +20,11 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import time
 
 from agent.config import Config, apply_overrides, preset as make_preset
 from evaluation.agents import PolicyAgent, RandomAgent
 from evaluation.run_eval import evaluate
+from evaluation.timing import PartTimer
 from learner.checkpoint import atomic_write_text
 
 NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
@@ -64,13 +64,20 @@ def config_mismatch(run: str, cfg: Config) -> list[str]:
     if not os.path.exists(path):
         return []
     with open(path) as f:
-        saved = Config.from_dict(json.load(f)).to_dict()
-    want = Config.from_dict(json.loads(cfg.to_json())).to_dict()
-    return [f"{sec}.{k}: run has {saved[sec][k]!r}, this command {want[sec][k]!r}"
-            for sec in want if isinstance(want[sec], dict) and sec != "runtime"
-            for k in want[sec] if saved[sec][k] != want[sec][k]] + \
-        ([f"preset: run has {saved['preset']!r}, this command {want['preset']!r}"]
-         if saved["preset"] != want["preset"] else [])
+        saved = _flat(Config.from_dict(json.load(f)).to_dict())
+    want = _flat(Config.from_dict(json.loads(cfg.to_json())).to_dict())  # the same JSON round trip as the saved one
+    return [f"{k}: run has {saved[k]!r}, this command {v!r}" for k, v in want.items() if saved[k] != v]
+
+
+def _flat(d: dict) -> dict:
+    """{"section.field": value} for every section but runtime, and the top-level fields (preset) as they are."""
+    out = {}
+    for sec, v in d.items():
+        if isinstance(v, dict):
+            out.update({f"{sec}.{k}": x for k, x in v.items()} if sec != "runtime" else {})
+        else:
+            out[sec] = v
+    return out
 
 
 def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
@@ -79,7 +86,7 @@ def train_method(name: str, base: Config, preset_name: str, house, folder: str, 
     diff = config_mismatch(run, method_config(base, METHODS[name][0]))
     if diff:  # reusing or resuming it would mix two configs in one report
         raise StaleRunError(f"{run} was trained with another config; use another --out or remove it:\n  " +
-                         "\n  ".join(diff))
+                            "\n  ".join(diff))
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
@@ -109,59 +116,6 @@ def _train(name, base, preset_name, house, folder, run, mode, actors, extra_over
             raise RuntimeError(f"{name}: training exited with {rc} (see {run}/log.txt)")
 
 
-class PartTimer:
-    """Wall-clock seconds per part of a house's reproduction, kept in a JSON file across reruns. Callers time a part
-    only when it runs, so a reused part keeps the time it first took. While a part runs, its elapsed time is saved
-    every `beat_s` seconds to `<file>.partial.json`; a part interrupted (even by kill -9) and resumed later counts
-    that time too, to within `beat_s`."""
-
-    def __init__(self, path: str, beat_s: float = 30.0):
-        self.path, self.partial_path, self.beat_s = path, path.replace(".json", "") + ".partial.json", beat_s
-        self.parts: dict[str, float] = self._load(path)
-        self.partial: dict[str, float] = self._load(self.partial_path)
-
-    @staticmethod
-    def _load(path: str) -> dict:
-        if not os.path.exists(path):
-            return {}
-        with open(path) as f:
-            return json.load(f)
-
-    def _save_partial(self):
-        atomic_write_text(self.partial_path, json.dumps(self.partial, indent=1))
-
-    @contextlib.contextmanager
-    def __call__(self, part: str):
-        import threading
-
-        before = self.partial.get(part, 0.0)  # spent on this part by earlier, interrupted runs
-        t0 = time.time()
-        stop = threading.Event()
-
-        def beat():
-            while not stop.wait(self.beat_s):
-                self.partial[part] = round(before + time.time() - t0, 1)
-                self._save_partial()
-
-        th = threading.Thread(target=beat, daemon=True)
-        th.start()
-        done = False
-        try:
-            yield
-            done = True
-        finally:
-            stop.set()
-            th.join()
-            spent = round(before + time.time() - t0, 1)
-            if done:
-                self.parts[part] = spent
-                self.partial.pop(part, None)
-                atomic_write_text(self.path, json.dumps(self.parts, indent=1))
-            else:
-                self.partial[part] = spent
-            self._save_partial()
-
-
 def check_eval_set(folder: str, base: Config) -> str:
     """The house's eval set path; an existing set must have the config's number of goals."""
     es_path = os.path.join(folder, "evalset.npz")
@@ -171,7 +125,7 @@ def check_eval_set(folder: str, base: Config) -> str:
         n = len(EvalSet.load(es_path))
         if n != base.stages.eval_goals:
             raise StaleRunError(f"{es_path} has {n} goals, this command's config stages.eval_goals="
-                             f"{base.stages.eval_goals}; use another --out or remove it")
+                                f"{base.stages.eval_goals}; use another --out or remove it")
     return es_path
 
 

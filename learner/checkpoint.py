@@ -5,8 +5,6 @@ from __future__ import annotations
 import os
 import tempfile
 
-import torch
-
 
 def _atomic(path: str, mode: str, write) -> None:
     d = os.path.dirname(os.path.abspath(path))
@@ -25,6 +23,8 @@ def _atomic(path: str, mode: str, write) -> None:
 
 
 def atomic_save(obj, path: str) -> None:
+    import torch  # here, so that text writers (evaluation.timing) need not load torch
+
     _atomic(path, "wb", lambda f: torch.save(obj, f))
 
 

@@ -87,20 +87,22 @@ def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tm
     import sys
     import time
 
-    from evaluation.reproduce import PartTimer
+    from evaluation.timing import PartTimer
 
     path = str(tmp_path / "timings.json")
     # a process killed with -9 in the middle of a part: only the heartbeat file knows how long it ran
-    code = ("import time; from evaluation.reproduce import PartTimer\n"
+    code = ("import time; from evaluation.timing import PartTimer\n"
             f"t = PartTimer({path!r}, beat_s=0.05)\n"
             "with t('train x'):\n    time.sleep(60)\n")
     proc = subprocess.Popen([sys.executable, "-c", code])
-    deadline = time.time() + 30
+    deadline = time.time() + 120
     partial = str(tmp_path / "timings.partial.json")
     while time.time() < deadline and not (os.path.exists(partial) and json.load(open(partial)).get("train x", 0) >= 0.5):
+        assert proc.poll() is None, "the timed child exited early"
         time.sleep(0.05)
     proc.kill()
     proc.wait(10)
+    assert os.path.exists(partial), "no heartbeat within the deadline"
     spent = json.load(open(partial))["train x"]
     assert spent >= 0.5 and not os.path.exists(path)
     t = PartTimer(path, beat_s=0.05)
@@ -112,3 +114,14 @@ def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tm
         with t("eval y"):
             raise KeyboardInterrupt
     assert "eval y" in json.load(open(partial)) and "eval y" not in json.load(open(path))
+
+
+def test_corrupt_timings_file_is_named(tmp_path):
+    from evaluation.timing import PartTimer
+
+    (tmp_path / "timings.json").write_text('{"train x": ')
+    with pytest.raises(ValueError, match="timings.json: not a timings file"):
+        PartTimer(str(tmp_path / "timings.json"))
+    (tmp_path / "timings.json").write_text('["train x"]')
+    with pytest.raises(ValueError, match="expected an object of seconds"):
+        PartTimer(str(tmp_path / "timings.json"))
