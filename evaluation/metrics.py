@@ -12,6 +12,11 @@ def success_rate(success) -> float:
     return float(s.mean()) if len(s) else float("nan")
 
 
+def goal_columns(records) -> tuple[list, list, list]:
+    """(success, shortest_m, walked_m) of the protocol's per-goal records, as three lists."""
+    return ([r["success"] for r in records], [r["shortest_m"] for r in records], [r["walked_m"] for r in records])
+
+
 def spl_terms(success, shortest, walked) -> np.ndarray:
     """Per goal: s_i l_i / max(l_i, d_i); a goal with l_i = 0 counts as 1 when reached."""
     s = np.asarray(success, bool)

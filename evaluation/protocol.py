@@ -14,7 +14,7 @@ import numpy as np
 
 from actors.geometry import Coverage
 from evaluation.evalset import EvalSet
-from evaluation.metrics import breakdown, spl, success_rate
+from evaluation.metrics import breakdown, goal_columns, spl, success_rate
 
 SUCCESS_RADIUS = 1.0
 
@@ -70,9 +70,7 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
             if progress is not None:
                 progress.update(1)
         episode += 1
-    s = [r["success"] for r in records]
-    l = [r["shortest_m"] for r in records]
-    d = [r["walked_m"] for r in records]
+    s, l, d = goal_columns(records)
     return {"n_goals": len(records), "success": success_rate(s), "spl": spl(s, l, d),
             "breakdown": breakdown(s, l, d), "episodes": episode, "goals": records,
             "mean_shortest_m": float(np.mean(l))}

@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from agent.config import Config
-from evaluation.metrics import spl_terms, standard_error
+from evaluation.metrics import breakdown, goal_columns, spl_terms, standard_error
 from learner.checkpoint import atomic_write_text
 
 NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
@@ -23,26 +23,23 @@ def _mean(xs):
     return float(np.mean(xs)) if xs else None
 
 
+def _metric_rows(out: str, houses, method: str) -> list[list[dict]]:
+    """Per house that has the run: its metrics.jsonl rows."""
+    paths = [os.path.join(out, f"house_{h}", method, "metrics.jsonl") for h in houses]
+    return [[json.loads(line) for line in open(p)] for p in paths if os.path.exists(p)]
+
+
 def _curves(out: str, houses, method: str, key: str) -> list[list[float]]:
     """Per house: the metric over the exploration stage's updates."""
-    res = []
-    for h in houses:
-        path = os.path.join(out, f"house_{h}", method, "metrics.jsonl")
-        if os.path.exists(path):
-            rows = [json.loads(line) for line in open(path)]
-            res.append([r[key] for r in rows if r["stage"] == "explore" and r.get(key) is not None])
-    return res
+    return [[r[key] for r in rows if r["stage"] == "explore" and r.get(key) is not None]
+            for rows in _metric_rows(out, houses, method)]
 
 
 def _stage_steps(out: str, houses, method: str = "ours_dense") -> list[int]:
     """Environment steps into the exploration stage at each of its updates (the first house's run)."""
-    for h in houses:
-        path = os.path.join(out, f"house_{h}", method, "metrics.jsonl")
-        if os.path.exists(path):
-            rows = [json.loads(line) for line in open(path)]
-            start = [r["env_steps"] for r in rows if r["stage"] == "rnet"]
-            steps = [r["env_steps"] for r in rows if r["stage"] == "explore"]
-            return [s - (start[-1] if start else 0) for s in steps]
+    for rows in _metric_rows(out, houses, method)[:1]:
+        start = [r["env_steps"] for r in rows if r["stage"] == "rnet"]
+        return [r["env_steps"] - (start[-1] if start else 0) for r in rows if r["stage"] == "explore"]
     return []
 
 
@@ -100,11 +97,8 @@ def _errors(results: dict, houses: list, rows, values) -> dict:
 
 def _goal_values(metric: str):
     def values(res):
-        goals = res.get("goals") or []
-        if metric == "success":
-            return [float(g["success"]) for g in goals]
-        return spl_terms([g["success"] for g in goals], [g["shortest_m"] for g in goals],
-                         [g["walked_m"] for g in goals])
+        s, l, d = goal_columns(res.get("goals") or [])
+        return [float(x) for x in s] if metric == "success" else spl_terms(s, l, d)
     return values
 
 
@@ -205,8 +199,6 @@ def _plots(out: str, r: dict) -> list[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from evaluation.metrics import DISTANCE_BUCKETS, breakdown
-
     files = []
     goals = r["per_goal"]
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.6))
@@ -216,8 +208,7 @@ def _plots(out: str, r: dict) -> list[str]:
     for m in NAV_ROWS:
         if not goals.get(m):
             continue
-        b = breakdown([g["success"] for g in goals[m]], [g["shortest_m"] for g in goals[m]],
-                      [g["walked_m"] for g in goals[m]])
+        b = breakdown(*goal_columns(goals[m]))
         xs = [f"{int(x['from_m'])}-" + (f"{int(x['to_m'])}" if x["to_m"] else "") for x in b]
         ax[1].plot(xs, [np.nan if x["spl"] is None else x["spl"] for x in b], marker="o", label=LABELS[m])
         ax[2].plot(xs, [np.nan if x["success"] is None else x["success"] for x in b], marker="o", label=LABELS[m])

@@ -71,12 +71,10 @@ def config_mismatch(run: str, cfg: Config) -> list[str]:
 
 def _flat(d: dict) -> dict:
     """{"section.field": value} for every section but runtime, and the top-level fields (preset) as they are."""
-    out = {}
-    for sec, v in d.items():
-        if isinstance(v, dict):
-            out.update({f"{sec}.{k}": x for k, x in v.items()} if sec != "runtime" else {})
-        else:
-            out[sec] = v
+    out = {sec: v for sec, v in d.items() if not isinstance(v, dict)}
+    for sec, fields in d.items():
+        if isinstance(fields, dict) and sec != "runtime":
+            out.update({f"{sec}.{k}": v for k, v in fields.items()})
     return out
 
 

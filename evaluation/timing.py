@@ -18,7 +18,7 @@ class PartTimer:
     that time too, to within `beat_s`."""
 
     def __init__(self, path: str, beat_s: float = 30.0):
-        self.path, self.partial_path, self.beat_s = path, path.replace(".json", "") + ".partial.json", beat_s
+        self.path, self.partial_path, self.beat_s = path, os.path.splitext(path)[0] + ".partial.json", beat_s
         self.parts: dict[str, float] = self._load(path)
         self.partial: dict[str, float] = self._load(self.partial_path)
 
