@@ -168,7 +168,7 @@ def cmd_train(a) -> int:
         print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
-                progress=not a.no_progress, init=_init(a), rerun=a.rerun)
+                progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed)
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -349,7 +349,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--run", default="run", help="run name in the key expressions (default 'run')")
     tr.add_argument("--endpoint", default=None, help="learner endpoint (default: a free port on 127.0.0.1)")
     tr.add_argument("--resume", action="store_true", help="continue from the run folder's latest checkpoint")
-    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--seed", type=int, default=0, help="run seed: the learner's, and the actors' through it "
+                    "(default 0)")
     tr.add_argument("--threads", type=int, default=2, help="torch threads in debug mode (default 2)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     _init_args(tr)

@@ -219,18 +219,25 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
         transport.close()
 
 
+def actor_seed(seed: int, i: int, restarts: int = 0) -> int:
+    """The seed of actor i (after `restarts` restarts) in a run seeded `seed`: distinct across actors, restarts and
+    run seeds (seed 0 gives 1000 + 17 i + restarts, the seeds of runs made before the run seed reached actors)."""
+    return 1000 + 17 * i + restarts + 100_003 * seed
+
+
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
-           rerun: str | None = None) -> int:
+           rerun: str | None = None, seed: int = 0) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
-    Ctrl-C. cfg_args are the shared --preset/--house/... arguments. Returns the learner's exit code."""
+    Ctrl-C. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
+    `actor_seed`, every actor. Returns the learner's exit code."""
     endpoint = endpoint or free_endpoint()
     check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
     log = log or make_log(out)
     py = [sys.executable, "-m", "deploy.cli"]
-    lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint] + (["--resume"] if resume
-                                                                                            else []) \
+    lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed", str(seed)] \
+        + (["--resume"] if resume else []) \
         + ([] if progress else ["--no-progress"]) + (["--init-from", init[0], "--init-stage", init[1]] if init else []) \
         + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else [])
     learner = subprocess.Popen(lcmd)
@@ -241,7 +248,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
         aid = f"a{i}"
         live = ["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else []
         actors[aid] = subprocess.Popen(py + ["actor", *cfg_args, "--run", run, "--id", aid, "--connect", endpoint,
-                                             "--seed", str(1000 + 17 * i + restarts), *live],
+                                             "--seed", str(actor_seed(seed, i, restarts)), *live],
                                        stdout=subprocess.DEVNULL)
 
     for i in range(n_actors):

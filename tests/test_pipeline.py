@@ -158,21 +158,27 @@ def _children_with(text):
 
 
 def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
+    """Also: the run seed (--seed 3) reaches the learner and every actor, a restarted actor getting a new one."""
     import signal
+
+    from deploy.runtime import actor_seed
 
     out = str(tmp_path / "run")
     run = f"kill{os.getpid()}"
     proc = subprocess.Popen([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
-                             out, "--actors", "2", "--run", run, "--no-progress", "--set", "stages.explore_updates=500"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             out, "--actors", "2", "--run", run, "--no-progress", "--set", "stages.explore_updates=500",
+                             "--seed", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         log = os.path.join(out, "log.txt")
         assert wait_until(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
-        victims = _children_with(f"--run {run} --id a1")
+        assert len(_children_with(f"learner .*--run {run} .*--seed 3( |$)")) == 1
+        assert len(_children_with(f"--run {run} --id a0 .*--seed {actor_seed(3, 0)}( |$)")) == 1
+        victims = _children_with(f"--run {run} --id a1 .*--seed {actor_seed(3, 1)}( |$)")
         assert len(victims) == 1
         os.kill(victims[0], signal.SIGKILL)
         assert wait_until(lambda: "actor a1 exited with -9: restarting" in open(log).read(), 30)
         assert wait_until(lambda: open(log).read().count("actor/a1 joined") >= 2, 60)
+        assert len(_children_with(f"--run {run} --id a1 .*--seed {actor_seed(3, 1, restarts=1)}( |$)")) == 1
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=60) is not None
         assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no process left behind
