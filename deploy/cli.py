@@ -241,6 +241,30 @@ def cmd_eval(a) -> int:
     return 0
 
 
+def cmd_graph(a) -> int:
+    import torch
+
+    from evaluation.graph_fidelity import graph_report
+
+    torch.set_num_threads(a.threads)
+    if a.episodes < 1:
+        raise SystemExit(f"selfnav graph: --episodes must be at least 1, got {a.episodes}")
+    res = graph_report(a.run, episodes=a.episodes, seed=a.seed)
+    if a.json:
+        print(json.dumps(res, indent=1))
+        return 0
+    m = res["mean"]
+    fmt = lambda v, f: "n/a" if v is None else format(v, f)  # noqa: E731
+    print(f"{a.run}: {res['steps']} exploration steps, mean of {a.episodes} episodes\n"
+          f"  SMB entries {fmt(m['entries'], '.1f')}, graph edges {fmt(m['edges'], '.1f')}, "
+          f"connected pairs {fmt(m['connected'], '.0%')}\n"
+          f"  Spearman(graph edges, geodesic m) {fmt(m['spearman'], '.2f')}, {fmt(m['m_per_edge'], '.2f')} m per edge "
+          f"(median); edges {fmt(m['edge_m_median'], '.2f')} m long (median)\n"
+          f"  localisation: p_t {fmt(m['localisation_m_median'], '.2f')} m from the agent (median), "
+          f"over 3 m at {fmt(m['localisation_far'], '.1%')} of steps")
+    return 0
+
+
 def cmd_reproduce(a) -> int:
     import torch
 
@@ -398,6 +422,15 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--threads", type=int, default=2)
     ev.add_argument("--json", action="store_true")
     ev.set_defaults(fn=cmd_eval)
+
+    gr = sub.add_parser("graph", help="how well a run's memory graph measures distance (the dense reward's "
+                        "signal): SMB size, rank correlation with geodesic distance, localisation error")
+    gr.add_argument("run", help="a run folder written by `selfnav train`")
+    gr.add_argument("--episodes", type=int, default=3, help="exploration episodes from the entrance (default 3)")
+    gr.add_argument("--seed", type=int, default=0)
+    gr.add_argument("--threads", type=int, default=1)
+    gr.add_argument("--json", action="store_true", help="print JSON (every episode and the means)")
+    gr.set_defaults(fn=cmd_graph)
 
     rp = sub.add_parser("reproduce", help="train and evaluate every method on every house; write report.md/json "
                         "and plots")
