@@ -102,7 +102,10 @@ def _goal_values(metric: str):
     return values
 
 
-def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None) -> dict:
+def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None,
+                 graphs: dict | None = None) -> dict:
+    """results: {house: {method: eval result}}; timings: {house: {part: s}}; graphs: {house: `selfnav graph` means of
+    ours} (optional)."""
     houses = list(results)
     table = {}
     for metric in ("spl", "success"):
@@ -132,18 +135,18 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
               "coverage_m2": coverage, "coverage_se": coverage_se, "coverage_curves": curves,
               "curve_env_steps": _stage_steps(out, houses), "ablation": ablation,
               "checks": paper_checks(table, coverage, table_se, coverage_se),
-              "timings_s": timings or {}, "per_goal": breakdown}
+              "memory_graph": graphs or {}, "timings_s": timings or {}, "per_goal": breakdown}
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
     atomic_write_text(os.path.join(out, "report.md"), _markdown(report, figs))
     return report
 
 
-def _fmt(v, pct=True, se=None):
+def _fmt(v, pct=True, se=None, digits=1):
     if v is None:
         return "—"
     k = 100 if pct else 1
-    return f"{k * v:.1f}" + ("" if se is None else f" ± {k * se:.1f}")
+    return f"{k * v:.{digits}f}" + ("" if se is None else f" ± {k * se:.{digits}f}")
 
 
 def _markdown(r: dict, figs: list[str]) -> str:
@@ -175,6 +178,17 @@ def _markdown(r: dict, figs: list[str]) -> str:
         margin = "—" if c.get("margin_se") is None else f"{c['margin_se']:+.1f}"
         lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} "
                      f"| {margin} |")
+    if r.get("memory_graph"):
+        lines += ["", f"## Ours' memory graph (the dense reward's distance), after {r['explore_steps']} exploration "
+                  "steps", "", "Measured by `selfnav graph`: SMB entries placed where they were seen; Spearman is the "
+                  "rank correlation of graph distance (edges) with geodesic distance (m) over connected entry pairs; "
+                  "localisation is the geodesic distance from the agent to its closest entry p_t.", "",
+                  "| house | SMB entries | edges | connected pairs | Spearman | m per edge | localisation (median m) | "
+                  "p_t over 3 m away |", "|---|---|---|---|---|---|---|---|"]
+        for h, g in r["memory_graph"].items():
+            lines.append(f"| {h} | {_fmt(g['entries'], False)} | {_fmt(g['edges'], False)} | {_fmt(g['connected'])} % | "
+                         f"{_fmt(g['spearman'], False, digits=2)} | {_fmt(g['m_per_edge'], False, digits=2)} | "
+                         f"{_fmt(g['localisation_m_median'], False, digits=2)} | {_fmt(g['localisation_far'])} % |")
     if r["timings_s"]:
         lines += ["", "## Time (wall clock, seconds, as first measured; reused parts keep their time)", "",
                   "| house | part | s |", "|---|---|---|"]

@@ -155,6 +155,21 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: Pa
     return results
 
 
+def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
+    """`selfnav graph` of ours (its R and exploration policy build the graph the dense reward is measured on):
+    the per-episode means, cached in ours_dense/graph.json."""
+    from evaluation.graph_fidelity import graph_report
+
+    out = os.path.join(folder, "ours_dense", "graph.json")
+    if not os.path.exists(out):
+        log("ours_dense: measuring its memory graph")
+        with timer("eval memory graph") if timer else contextlib.nullcontext():
+            res = graph_report(os.path.join(folder, "ours_dense"))
+        atomic_write_text(out, json.dumps(res, indent=1))
+    with open(out) as f:
+        return json.load(f)["mean"]
+
+
 def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", actors: int = 2,
               overrides: list[str] | None = None, quiet: bool = False) -> dict:
     from deploy.runtime import make_log
@@ -165,7 +180,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
     base = make_preset(preset_name)
     if overrides:
         base = apply_overrides(base, overrides)
-    all_results, timings = {}, {}
+    all_results, timings, graphs = {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
@@ -182,7 +197,8 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
                 train_sptm_job(house, base, os.path.join(folder, "ours_dense", "checkpoints", "stage_explore.pt"),
                                sptm_out, quiet=quiet)
         all_results[str(house)] = evaluate_house(folder, house, base, log, quiet, timer)
+        graphs[str(house)] = memory_graph(folder, log, timer)
         timings[str(house)] = timer.parts
-    report = write_report(out, base, all_results, timings)
+    report = write_report(out, base, all_results, timings, graphs)
     log(f"report written to {os.path.join(out, 'report.md')}")
     return report

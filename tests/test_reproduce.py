@@ -23,10 +23,13 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert all(rep["coverage_se"][m]["1"] is not None for m in EXPLORE_ROWS)
     assert rep["coverage_episodes"] == [2]
     parts = rep["timings_s"]["1"]
-    assert {"train ours_dense", "train sptm", "eval ours_dense", "eval random"} <= set(parts)
+    assert {"train ours_dense", "train sptm", "eval ours_dense", "eval random", "eval memory graph"} <= set(parts)
+    g = rep["memory_graph"]["1"]
+    assert g["entries"] >= 1 and {"edges", "connected", "spearman", "localisation_m_median"} <= set(g)
     assert all(v >= 0 for v in parts.values())
     md = open(os.path.join(out, "report.md")).read()
-    for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total"):
+    for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total",
+                  "memory graph"):
         assert label in md
     for png in ("navigation_by_distance.png", "coverage_curves.png", "ablation_bonus.png"):
         assert os.path.getsize(os.path.join(out, png)) > 1000
