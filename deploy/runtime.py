@@ -1,5 +1,6 @@
 """The runtimes: debug (one process, in-process transport), the learner and actor processes over Zenoh, and the
-local launcher behind `selfnav train` that starts them, restarts dead actors and stops everything on Ctrl-C."""
+local launcher behind `selfnav train` that starts them, restarts dead actors and stops everything on Ctrl-C or
+SIGTERM."""
 
 from __future__ import annotations
 
@@ -229,7 +230,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
            rerun: str | None = None, seed: int = 0) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
-    Ctrl-C. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
+    Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor. Returns the learner's exit code."""
     endpoint = endpoint or free_endpoint()
     check_fresh(out, resume)
@@ -251,6 +252,11 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
                                              "--seed", str(actor_seed(seed, i, restarts)), *live],
                                        stdout=subprocess.DEVNULL)
 
+    def terminated(*_):
+        raise KeyboardInterrupt  # SIGTERM (docker stop, a scheduler, kill) stops the run as Ctrl-C does
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, terminated) if main_thread else None
     for i in range(n_actors):
         start_actor(i)
     log(f"launched learner (pid {learner.pid}) and {n_actors} actors on {endpoint}")
@@ -264,9 +270,11 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
                     start_actor(int(aid[1:]))
             time.sleep(0.5)
     except KeyboardInterrupt:
-        log("Ctrl-C: stopping learner and actors")
+        log("Ctrl-C or SIGTERM: stopping learner and actors")
         learner.send_signal(signal.SIGTERM)
     finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
         for proc in actors.values():
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)

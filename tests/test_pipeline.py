@@ -157,6 +157,37 @@ def _children_with(text):
     return [int(p) for p in out]
 
 
+def _sigint_default():
+    """A child started from a background job inherits SIGINT ignored (so Python installs no Ctrl-C handler): give the
+    launcher the terminal's default, as an interactive `selfnav train` has."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def test_launcher_stops_everything_on_sigterm(tmp_path):
+    import signal
+
+    out = str(tmp_path / "run")
+    run = f"term{os.getpid()}"
+    proc = subprocess.Popen([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
+                             out, "--actors", "1", "--run", run, "--no-progress", "--set", "stages.explore_updates=500"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        log = os.path.join(out, "log.txt")
+        assert wait_until(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) is not None
+        assert "SIGTERM: stopping learner and actors" in open(log).read()
+        assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no learner or actor left behind
+        assert os.path.exists(os.path.join(out, "checkpoints", "latest.pt"))
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        for pid in _children_with(f"--run {run}"):
+            os.kill(pid, signal.SIGKILL)
+
+
 def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
     """Also: the run seed (--seed 3) reaches the learner and every actor, a restarted actor getting a new one."""
     import signal
@@ -167,7 +198,8 @@ def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
     run = f"kill{os.getpid()}"
     proc = subprocess.Popen([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
                              out, "--actors", "2", "--run", run, "--no-progress", "--set", "stages.explore_updates=500",
-                             "--seed", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "--seed", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            preexec_fn=_sigint_default)
     try:
         log = os.path.join(out, "log.txt")
         assert wait_until(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
