@@ -1,5 +1,6 @@
 """The whole pipeline at tiny size: debug mode, two actors over Zenoh, policy-lag masking, resume, bad input."""
 
+import contextlib
 import json
 import os
 import subprocess
@@ -165,27 +166,41 @@ def _sigint_default():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def test_launcher_stops_everything_on_sigterm(tmp_path):
+@contextlib.contextmanager
+def _launched(tmp_path, run, *args, **popen):
+    """`selfnav train` (tiny preset, over Zenoh) started in a subprocess until its exploration stage; yields the
+    process and its log path, and leaves no process of the run behind."""
     import signal
 
     out = str(tmp_path / "run")
-    run = f"term{os.getpid()}"
     proc = subprocess.Popen([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
-                             out, "--actors", "1", "--run", run, "--no-progress", "--set", "stages.explore_updates=500"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             out, "--run", run, "--no-progress", "--set", "stages.explore_updates=500", *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, **popen)
     try:
         log = os.path.join(out, "log.txt")
         assert wait_until(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
-        proc.send_signal(signal.SIGTERM)
-        assert proc.wait(timeout=60) is not None
-        assert "SIGTERM: stopping learner and actors" in open(log).read()
-        assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no learner or actor left behind
-        assert os.path.exists(os.path.join(out, "checkpoints", "latest.pt"))
+        yield proc, log
     finally:
         if proc.poll() is None:
             proc.kill()
         for pid in _children_with(f"--run {run}"):
             os.kill(pid, signal.SIGKILL)
+
+
+def _assert_stops(proc, sig, run, log):
+    proc.send_signal(sig)
+    assert proc.wait(timeout=60) is not None
+    assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no learner or actor left behind
+    assert os.path.exists(os.path.join(os.path.dirname(log), "checkpoints", "latest.pt"))
+
+
+def test_launcher_stops_everything_on_sigterm(tmp_path):
+    import signal
+
+    run = f"term{os.getpid()}"
+    with _launched(tmp_path, run, "--actors", "1") as (proc, log):
+        _assert_stops(proc, signal.SIGTERM, run, log)
+        assert "SIGTERM: stopping learner and actors" in open(log).read()
 
 
 def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
@@ -194,15 +209,8 @@ def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
 
     from deploy.runtime import actor_seed
 
-    out = str(tmp_path / "run")
     run = f"kill{os.getpid()}"
-    proc = subprocess.Popen([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
-                             out, "--actors", "2", "--run", run, "--no-progress", "--set", "stages.explore_updates=500",
-                             "--seed", "3"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            preexec_fn=_sigint_default)
-    try:
-        log = os.path.join(out, "log.txt")
-        assert wait_until(lambda: os.path.exists(log) and "stage rnet -> explore" in open(log).read(), 120)
+    with _launched(tmp_path, run, "--actors", "2", "--seed", "3", preexec_fn=_sigint_default) as (proc, log):
         assert len(_children_with(f"learner .*--run {run} .*--seed 3( |$)")) == 1
         assert len(_children_with(f"--run {run} --id a0 .*--seed {actor_seed(3, 0)}( |$)")) == 1
         victims = _children_with(f"--run {run} --id a1 .*--seed {actor_seed(3, 1)}( |$)")
@@ -211,15 +219,7 @@ def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
         assert wait_until(lambda: "actor a1 exited with -9: restarting" in open(log).read(), 30)
         assert wait_until(lambda: open(log).read().count("actor/a1 joined") >= 2, 60)
         assert len(_children_with(f"--run {run} --id a1 .*--seed {actor_seed(3, 1, restarts=1)}( |$)")) == 1
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=60) is not None
-        assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no process left behind
-        assert os.path.exists(os.path.join(out, "checkpoints", "latest.pt"))
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        for pid in _children_with(f"--run {run}"):
-            os.kill(pid, signal.SIGKILL)
+        _assert_stops(proc, signal.SIGINT, run, log)
 
 
 def test_live_rerun_logging_in_debug_mode(tmp_path):
