@@ -257,10 +257,10 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
 
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, terminated) if main_thread else None
-    for i in range(n_actors):
-        start_actor(i)
-    log(f"launched learner (pid {learner.pid}) and {n_actors} actors on {endpoint}")
-    try:
+    try:  # from here on a Ctrl-C or SIGTERM stops whatever has started
+        for i in range(n_actors):
+            start_actor(i)
+        log(f"launched learner (pid {learner.pid}) and {n_actors} actors on {endpoint}")
         while learner.poll() is None:
             for aid, proc in list(actors.items()):
                 rc = proc.poll()

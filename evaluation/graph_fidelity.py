@@ -15,31 +15,18 @@ SMB entry is placed where the agent stood when it entered. Measured against the 
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import rankdata
 
 from actors.geometry import HouseGeometry
 
 FAR_M = 3.0
 
 
-def rank(x: np.ndarray) -> np.ndarray:
-    """Ranks 0..n-1 with ties given their mean rank."""
-    x = np.asarray(x, float)
-    order = np.argsort(x, kind="stable")
-    ranks = np.empty(len(x))
-    ranks[order] = np.arange(len(x))
-    for v in np.unique(x):
-        tie = x == v
-        if tie.sum() > 1:
-            ranks[tie] = ranks[tie].mean()
-    return ranks
-
-
 def spearman(a, b) -> float | None:
-    """Spearman's rank correlation; None with fewer than 3 pairs or a constant side."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
+    """Spearman's rank correlation (ties at their mean rank); None with fewer than 3 pairs or a constant side."""
     if len(a) < 3:
         return None
-    ra, rb = rank(a), rank(b)
+    ra, rb = rankdata(a), rankdata(b)
     if ra.std() == 0 or rb.std() == 0:
         return None
     return float(np.corrcoef(ra, rb)[0, 1])
