@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: demo test install clean bench
+.PHONY: demo test install clean bench lint
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	OMP_NUM_THREADS=1 $(PY) -m pytest -q tests
+
+# The import-linter contract alone (make test runs it too, in tests/test_layers.py).
+lint: $(STAMP)
+	$(PY) tests/layers.py
 
 bench: $(STAMP)
 	$(VENV)/bin/selfnav bench env --json

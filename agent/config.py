@@ -303,10 +303,11 @@ def preset(name: str) -> Config:
                                eval_goals=3, coverage_episodes=2),
             runtime=RuntimeConfig(envs_per_actor=1, chunk_len=20, checkpoint_every=1),
         ).validate()
-    raise ValueError(f"unknown preset {name!r}: choose paper, cpu or tiny")
+    raise ValueError(f"unknown preset {name!r}: choose one of {', '.join(PRESETS)}")
 
 
 PRESETS = ("paper", "cpu", "quick", "tiny")
+"""The preset names, for `preset` and the command line."""
 
 
 def apply_overrides(cfg: Config, items) -> Config:

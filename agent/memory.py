@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from agent.nets import ReachabilityNet
+from selfnav.agent.nets import ReachabilityNet
 
 
 @dataclass

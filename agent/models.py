@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from agent.config import Config
-from agent.nets import ReachabilityNet, make_policy
+from selfnav.agent.config import Config
+from selfnav.agent.nets import ReachabilityNet, make_policy
 
 MODEL_NAMES = ("rnet", "explore", "navigate")
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 import rerun as rr
 
-from dashboards.rerun_view import SCALARS, log_house
+from selfnav.actors.core import MapView
+from selfnav.dashboards.rerun_view import SCALARS, log_house
 
 
 class LiveView:
@@ -34,23 +35,21 @@ class LiveView:
             if isinstance(v, (int, float)) and np.isfinite(v):
                 self.rec.log(f"training/{row['stage']}/{k}", rr.Scalars(float(v)))
 
-    def actor_slot(self, slot, steps_done: int):
+    def actor_map(self, view: MapView, steps_done: int):
         """The map view of one env of an actor, after a chunk."""
         if not self._house_logged:
-            log_house(self.rec, slot.env.unwrapped.geometry)
+            log_house(self.rec, view.geometry)
             self._house_logged = True
         self.rec.set_time("actor_steps", sequence=steps_done)
-        if slot.path:
-            self.rec.log(f"map/{self.role}/path", rr.LineStrips2D([slot.path], colors=[230, 60, 40], radii=0.03))
-            self.rec.log(f"map/{self.role}/agent", rr.Points2D([slot.path[-1]], radii=0.2, colors=[250, 220, 0]))
-        xy = [(s.x, s.y) for s in slot.mem_states]
-        if xy:
-            self.rec.log(f"map/{self.role}/smb", rr.Points2D(xy, radii=0.15, colors=[40, 160, 80]))
-            edges = [[xy[a], xy[b]] for a, b in slot.memory.graph.edges() if a < len(xy) and b < len(xy)]
-            if edges:
-                self.rec.log(f"map/{self.role}/graph", rr.LineStrips2D(edges, colors=[40, 120, 200], radii=0.02))
-        if slot.obs is not None:
-            self.rec.log(f"{self.role}/view", rr.Image(slot.obs))
+        if view.path:
+            self.rec.log(f"map/{self.role}/path", rr.LineStrips2D([view.path], colors=[230, 60, 40], radii=0.03))
+            self.rec.log(f"map/{self.role}/agent", rr.Points2D([view.path[-1]], radii=0.2, colors=[250, 220, 0]))
+        if view.smb_xy:
+            self.rec.log(f"map/{self.role}/smb", rr.Points2D(view.smb_xy, radii=0.15, colors=[40, 160, 80]))
+            if view.edges:
+                self.rec.log(f"map/{self.role}/graph", rr.LineStrips2D(view.edges, colors=[40, 120, 200], radii=0.02))
+        if view.view is not None:
+            self.rec.log(f"{self.role}/view", rr.Image(view.view))
 
     def close(self):
         self.rec.flush()

@@ -14,8 +14,8 @@ import time
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from protocol.codec import ProtocolError, decode
-from protocol.schema import SCHEMA_VERSION, SCHEMAS
+from selfnav.protocol.codec import ProtocolError, decode
+from selfnav.protocol.schema import SCHEMA_VERSION, SCHEMAS
 
 ENCODING = "selfnav.codec/1"
 
@@ -64,6 +64,22 @@ class WireRecorder:
         with self.lock:
             self.w.finish()
             self.f.close()
+
+
+def record_live(transport, run: str, path: str, seconds: float | None = None) -> dict:
+    """Record run `run`'s wire traffic from `transport` into the MCAP file `path` for `seconds` (None: until
+    Ctrl-C), then close both; returns the file and its message counts."""
+    rec = WireRecorder(path)
+    rec.attach(transport, run)
+    t0 = time.monotonic()
+    try:
+        while seconds is None or time.monotonic() - t0 < seconds:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    transport.close()
+    rec.close()
+    return {"out": path, "messages": sum(rec.counts.values()), "invalid": rec.invalid}
 
 
 def read_wire(path: str):

@@ -13,6 +13,9 @@ import os
 import numpy as np
 import rerun as rr
 
+from selfnav.evaluation.agents import PolicyAgent, run_house
+from selfnav.evaluation.run_eval import eval_env
+
 SCALARS = ("charts/SPS", "episode/coverage_m2", "episode/memory_size", "reward/curiosity", "reward/ec",
            "reward/sparse_nav", "reward/dense_nav", "losses/policy", "losses/value", "losses/entropy",
            "losses/approx_kl", "episode/goals_reached")
@@ -77,9 +80,6 @@ def log_episode(rec: rr.RecordingStream, env, agent, steps: int, seed: int = 0):
 
 def record_run(run: str, out_rrd: str | None = None, steps: int | None = None, serve: bool = False) -> dict:
     """A recording of a run folder: its metrics, and one episode of its trained exploration policy."""
-    from evaluation.agents import PolicyAgent, run_house
-    from evaluation.run_eval import eval_env
-
     rec = rr.RecordingStream("selfnav", recording_id=os.path.basename(os.path.abspath(run)))
     if serve:
         url = rec.serve_grpc()

@@ -12,9 +12,10 @@ import os
 import numpy as np
 import torch
 
-from agent.config import Config
-from agent.memory import SceneMemory, memory_batch
-from agent.models import build_models
+from selfnav.agent.config import Config
+from selfnav.agent.memory import SceneMemory
+from selfnav.agent.models import build_models
+from selfnav.agent.step import AgentStep
 
 
 class RandomAgent:
@@ -40,8 +41,7 @@ class PolicyAgent:
         self.models, self.cfg, self.greedy, self.name = models, cfg, greedy, name
         for m in models.values():
             m.eval()
-        e = cfg.env
-        self.memory = SceneMemory(models["rnet"], cfg.memory.tau, cfg.memory.capacity, (e.height, e.width, 3))
+        self.step = AgentStep(models, cfg, 1)
         self.gen = torch.Generator().manual_seed(seed)
 
     @staticmethod
@@ -56,21 +56,21 @@ class PolicyAgent:
             m.load_state_dict(ck["models"][k])
         return PolicyAgent(models, cfg, seed)
 
+    @property
+    def memory(self) -> SceneMemory:
+        return self.step.memories[0]
+
     def reset(self):
-        self.memory.reset()
+        self.step.reset(0)
 
     @torch.no_grad()
     def act(self, obs, t, goal_view=None) -> int:
-        x = torch.from_numpy(np.ascontiguousarray(obs))[None]
-        g = self.models["rnet"].embed(x)[0]
-        self.memory.step(g, obs, t)
-        mem, mem_step = memory_batch([self.memory])
-        policy = self.models["navigate" if goal_view is not None else "explore"]
-        goal = None if goal_view is None else torch.from_numpy(np.ascontiguousarray(goal_view))[None, None]
-        logits, _ = policy(x[None], torch.tensor([[t]]), mem, mem_step, goal)
+        self.step.observe([obs], [t])
+        goals = None if goal_view is None else [goal_view]
+        logits, _ = self.step.policy("navigate" if goal_view is not None else "explore", [obs], [t], goals)
         if self.greedy:
-            return int(logits[0, 0].argmax())
-        return int(torch.multinomial(torch.softmax(logits[0, 0], -1), 1, generator=self.gen))
+            return int(logits[0].argmax())
+        return int(torch.multinomial(torch.softmax(logits[0], -1), 1, generator=self.gen))
 
 
 def run_house(run: str):

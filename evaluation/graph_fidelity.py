@@ -17,7 +17,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import rankdata
 
-from actors.geometry import HouseGeometry
+from selfnav.evaluation.agents import PolicyAgent, run_house
+from selfnav.evaluation.run_eval import eval_env
+from selfnav.sim.geometry import HouseGeometry
 
 FAR_M = 3.0
 
@@ -81,9 +83,6 @@ def explore_graph(env, agent, steps: int, seed: int = 0) -> dict:
 
 def graph_report(run: str, episodes: int = 3, seed: int = 0) -> dict:
     """`explore_graph` over `episodes` episodes of a trained run, and their means."""
-    from evaluation.agents import PolicyAgent, run_house
-    from evaluation.run_eval import eval_env
-
     agent = PolicyAgent.from_run(run, seed=seed)
     env = eval_env(run_house(run), agent.cfg)
     try:
@@ -100,3 +99,19 @@ def graph_report(run: str, episodes: int = 3, seed: int = 0) -> dict:
     summary["edge_m_median"] = mean(lambda e: e["edge_m"]["median"])
     summary["localisation_m_median"] = mean(lambda e: e["localisation_m"]["median"])
     return {"run": run, "steps": agent.cfg.stages.nav_explore_steps, "episodes": eps, "mean": summary}
+
+
+def format_graph_report(res: dict) -> str:
+    """`graph_report`'s means as text."""
+    m = res["mean"]
+
+    def fmt(v, f):
+        return "n/a" if v is None else format(v, f)
+
+    return (f"{res['run']}: {res['steps']} exploration steps, mean of {len(res['episodes'])} episodes\n"
+            f"  SMB entries {fmt(m['entries'], '.1f')}, graph edges {fmt(m['edges'], '.1f')}, "
+            f"connected pairs {fmt(m['connected'], '.0%')}\n"
+            f"  Spearman(graph edges, geodesic m) {fmt(m['spearman'], '.2f')}, {fmt(m['m_per_edge'], '.2f')} m per "
+            f"edge (median); edges {fmt(m['edge_m_median'], '.2f')} m long (median)\n"
+            f"  localisation: p_t {fmt(m['localisation_m_median'], '.2f')} m from the agent (median), "
+            f"over 3 m at {fmt(m['localisation_far'], '.1%')} of steps")

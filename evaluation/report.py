@@ -8,9 +8,9 @@ import os
 
 import numpy as np
 
-from agent.config import Config
-from evaluation.metrics import breakdown, goal_columns, spl_terms, standard_error
-from learner.checkpoint import atomic_write_text
+from selfnav.agent.config import Config
+from selfnav.evaluation.metrics import breakdown, goal_columns, spl_terms, standard_error
+from selfnav.storage.atomic import atomic_write_text
 
 NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
 EXPLORE_ROWS = ("random", "ec", "no_memory", "ours_dense", "supervised_explore")

@@ -8,15 +8,15 @@ import os
 import numpy as np
 from tqdm import tqdm
 
-from agent.config import Config
-from evaluation.agents import PolicyAgent, RandomAgent, run_house
-from evaluation.evalset import EvalSet, make_eval_set
-from evaluation.protocol import explore_episode, navigation_eval
-from learner.checkpoint import atomic_write_text
+from selfnav.agent.config import Config
+from selfnav.evaluation.agents import PolicyAgent, RandomAgent, run_house
+from selfnav.evaluation.episodes import explore_episode, navigation_eval
+from selfnav.sim.env import make_env
+from selfnav.sim.evalset import EvalSet, make_eval_set
+from selfnav.storage.atomic import atomic_write_text
+
 
 def eval_env(house, cfg: Config):
-    from learner.rnet_job import make_env
-
     st = cfg.stages
     return make_env(house, cfg, max_steps=10 * (st.nav_explore_steps + st.nav_steps) + 10)
 

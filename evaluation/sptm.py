@@ -23,7 +23,10 @@ import torch.nn.functional as F
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
 
-from agent.nets import PolicyCNN, ReachabilityNet
+from selfnav.agent.config import Config
+from selfnav.agent.nets import PolicyCNN, ReachabilityNet
+from selfnav.learner.rnet_job import collect_walks
+from selfnav.storage.atomic import atomic_save
 
 
 class LocomotionNet(nn.Module):
@@ -147,9 +150,6 @@ def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, quiet: bool = Tru
     """Locomotion network on random walks of the stage-1 size; saves out/sptm.pt (R is copied from the run)."""
     from tqdm import tqdm
 
-    from learner.checkpoint import atomic_save
-    from learner.rnet_job import collect_walks
-
     path = os.path.join(out, "sptm.pt")
     if os.path.exists(path):
         return path
@@ -166,8 +166,6 @@ def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, quiet: bool = Tru
 
 
 def load_sptm(path: str, seed: int = 0) -> SPTMAgent:
-    from agent.config import Config
-
     ck = torch.load(path, weights_only=False)
     cfg = Config.from_dict(ck["config"])
     rnet = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden)

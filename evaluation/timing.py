@@ -8,7 +8,7 @@ import os
 import threading
 import time
 
-from learner.checkpoint import atomic_write_text
+from selfnav.storage.atomic import atomic_write_text
 
 
 class PartTimer:

@@ -15,15 +15,14 @@ from collections import defaultdict
 import numpy as np
 import torch
 
-from agent.config import Config
-from agent.models import build_models, to_arrays
-from learner.checkpoint import atomic_save
-from learner.ppo import make_optimizer, ppo_update
-from learner.rnet import fit_rnet
-from protocol.codec import Message, weights_checksum
-from protocol.schema import REWARD_SOURCES
+from selfnav.agent.config import Config
+from selfnav.agent.models import build_models, to_arrays
+from selfnav.learner.ppo import make_optimizer, ppo_update
+from selfnav.learner.rnet import fit_rnet
+from selfnav.protocol.codec import Message, weights_checksum
+from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
+from selfnav.storage.atomic import atomic_save
 
-SRC = {name: i for i, name in enumerate(REWARD_SOURCES)}
 
 
 class LearnerCore:
@@ -202,7 +201,7 @@ class LearnerCore:
         w = np.zeros(len(REWARD_SOURCES), np.float32)
         st = self.cfg.stages
         for src in ([st.explore_reward] if stage == "explore" else list(st.navigate_rewards)):
-            w[SRC[src]] = 1.0
+            w[REWARD_INDEX[src]] = 1.0
         return w
 
     def make_batch(self, eps: list[dict], version: int) -> tuple[dict, int]:

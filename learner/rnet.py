@@ -8,7 +8,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from agent.nets import ReachabilityNet
+from selfnav.agent.nets import ReachabilityNet
 
 
 def sample_pairs(walk_len: int, n: int, k: int, gamma: int, rng: np.random.Generator) -> np.ndarray:

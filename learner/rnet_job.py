@@ -14,25 +14,15 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from agent.config import Config
-from agent.nets import ReachabilityNet
-from learner.rnet import fit_rnet, pair_metrics, predict_pairs, stack_walk_pairs
-from learner.checkpoint import atomic_save, atomic_write_text
-
-
-def make_env(house, cfg: Config, max_steps: int):
-    import gymnasium as gym
-
-    import actors  # noqa: F401
-
-    e = cfg.env
-    return gym.make("selfnav/House-v0", house=house, width=e.width, height=e.height, forward_step=e.forward_step,
-                    turn_deg=e.turn_deg, max_steps=max_steps, n_rooms=e.n_rooms, n_floors=e.n_floors)
+from selfnav.agent.config import Config
+from selfnav.agent.nets import ReachabilityNet
+from selfnav.learner.rnet import fit_rnet, pair_metrics, predict_pairs, stack_walk_pairs
+from selfnav.sim.env import make_env
+from selfnav.sim.rollout import random_walk
+from selfnav.storage.atomic import atomic_save, atomic_write_text
 
 
 def collect_walks(house, cfg: Config, n_walks: int, walk_len: int, seed: int, quiet: bool = False):
-    from actors.rollout import random_walk
-
     env = make_env(house, cfg, max_steps=walk_len + 1)
     rng = np.random.default_rng(seed)
     with tqdm(total=n_walks * walk_len, desc="random walks", unit="step", disable=quiet) as bar:
@@ -171,3 +161,15 @@ def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | N
     atomic_write_text(os.path.join(folder, "rnet_eval.json"), json.dumps(out, indent=1))
     env.close()
     return out
+
+
+def format_eval(res: dict) -> str:
+    """`eval_job`'s result as text: pair accuracy and ROC AUC, temporal and geodesic, and the label ceiling."""
+    t, g = res["temporal"], res["geodesic"]
+    c = t["label_ceiling"]
+    lines = [f"temporal pairs: accuracy {t['pair_accuracy']:.3f}  roc_auc {t['roc_auc']:.3f}  (n={t['n_pairs']})",
+             f"  label ceiling (oracle on true geodesic distance <= {c['distance_m']} m): {c['pair_accuracy']:.3f}"]
+    if g.get("n_pairs"):
+        lines.append(f"geodesic pairs: accuracy {g['pair_accuracy']:.3f}  roc_auc {g['roc_auc']:.3f}  "
+                     f"(n={g['n_pairs']})")
+    return "\n".join(lines)

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from protocol.schema import OPEN_DTYPES, SCHEMA_VERSION, SCHEMAS
+from selfnav.protocol.schema import OPEN_DTYPES, SCHEMA_VERSION, SCHEMAS
 
 MAGIC = b"SNAV"
 CODEC_VERSION = 1

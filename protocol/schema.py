@@ -12,6 +12,9 @@ REWARD_SOURCES = ("curiosity", "ec", "sparse_nav", "dense_nav", "oracle_coverage
 """Every reward the actors compute, by source. Intrinsic ones first; `oracle_` ones use ground truth and are only
 for the supervised baselines."""
 
+REWARD_INDEX = {name: i for i, name in enumerate(REWARD_SOURCES)}
+"""The column of each source in a trajectory's `rewards` [T, S]."""
+
 # name -> (dtype, shape, required)
 TRAJ_ARRAYS = {
     "obs": ("uint8", ("T", "H", "W", 3), True),

@@ -6,7 +6,7 @@ import time  # noqa: E402
 
 import pytest  # noqa: E402
 
-from actors.houses import HouseSpec, Material, Pose, Room, Solid  # noqa: E402
+from selfnav.sim.houses import HouseSpec, Material, Pose, Room, Solid  # noqa: E402
 
 
 def hand_plan(door=(1.0, 2.0), with_wall=True) -> HouseSpec:

@@ -2,10 +2,11 @@
 
 import numpy as np
 
-from actors.core import SRC, ActorCore
-from agent.config import preset
-from agent.models import build_models, to_arrays
-from protocol.codec import Message, decode, encode, weights_checksum
+from selfnav.actors.core import ActorCore
+from selfnav.protocol.schema import REWARD_INDEX
+from selfnav.agent.config import preset
+from selfnav.agent.models import build_models, to_arrays
+from selfnav.protocol.codec import Message, decode, encode, weights_checksum
 
 
 def _weights(models, name, version=0):
@@ -35,7 +36,7 @@ def test_explore_chunks_reward_timing_and_memory():
     assert mem_step[0] == 0  # x_0 enters at step 0
     t = np.concatenate([c.arrays["t"] for c in chunks])
     assert list(t) == list(range(25))
-    cur = np.concatenate([c.arrays["rewards"][:, SRC["curiosity"]] for c in chunks])
+    cur = np.concatenate([c.arrays["rewards"][:, REWARD_INDEX["curiosity"]] for c in chunks])
     # the curiosity reward of step t is paid on arriving at x_{t+1}: exactly when an entry was inserted at t + 1
     inserted_at = set(int(s) for s in mem_step[1:])
     assert [t_ for t_ in range(25) if cur[t_] > 0] == sorted(s - 1 for s in inserted_at)

@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from agent.config import PRESETS, Config, preset
+from selfnav.agent.config import PRESETS, Config, preset
 
 
 def test_presets_valid_and_round_trip():

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import actors  # noqa: F401
+import selfnav.sim  # noqa: F401  (registers selfnav/House-v0)
 
 
 def test_check_env_passes():

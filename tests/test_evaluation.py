@@ -3,10 +3,10 @@ import math
 import numpy as np
 import pytest
 
-from actors.geometry import AgentState
-from evaluation.evalset import EvalSet, make_eval_set
-from evaluation.metrics import breakdown, spl, success_rate
-from evaluation.protocol import explore_episode, navigation_eval
+from selfnav.evaluation.episodes import explore_episode, navigation_eval
+from selfnav.evaluation.metrics import breakdown, spl, success_rate
+from selfnav.sim.evalset import EvalSet, make_eval_set
+from selfnav.sim.geometry import AgentState
 
 
 def test_spl_and_success_hand_made():
@@ -63,7 +63,7 @@ class Stuck:
 def env():
     import gymnasium as gym
 
-    import actors  # noqa: F401
+    import selfnav.sim  # noqa: F401  (registers selfnav/House-v0)
 
     e = gym.make("selfnav/House-v0", house=1, width=32, height=32, forward_step=0.5, turn_deg=30, max_steps=10**6)
     yield e
@@ -112,7 +112,7 @@ def test_corrupt_eval_set_rejected(tmp_path):
 
 
 def test_sptm_graph_and_locomotion_pairs():
-    from evaluation.sptm import build_graph, locomotion_pairs
+    from selfnav.evaluation.sptm import build_graph, locomotion_pairs
 
     probs = np.full((6, 6), 0.1)
     probs[0, 5] = probs[5, 0] = 0.99  # a loop closure between the first and last frame
@@ -128,8 +128,8 @@ def test_sptm_graph_and_locomotion_pairs():
 def test_sptm_samples_its_action_from_the_locomotion_distribution():
     import torch
 
-    from agent.nets import ReachabilityNet
-    from evaluation.sptm import LocomotionNet, SPTMAgent
+    from selfnav.agent.nets import ReachabilityNet
+    from selfnav.evaluation.sptm import LocomotionNet, SPTMAgent
 
     torch.manual_seed(0)
     agent = SPTMAgent(ReachabilityNet(0.125, 16), LocomotionNet(32, 32), seed=0)
@@ -143,7 +143,7 @@ def test_sptm_samples_its_action_from_the_locomotion_distribution():
 
 
 def test_standard_error_hand_made():
-    from evaluation.metrics import spl_terms, standard_error
+    from selfnav.evaluation.metrics import spl_terms, standard_error
 
     assert standard_error([1.0, 0.0, 1.0, 0.0]) == pytest.approx(np.std([1, 0, 1, 0], ddof=1) / 2)  # 0.2887
     assert standard_error([0.3]) is None

@@ -5,10 +5,10 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from actors.geometry import (AgentState, Coverage, HouseGeometry, _NEIGHBOURS, clearance, infer_floor_heights,
-                             sweep_circle)
-from actors.housegen import generate_house
-from actors.world import collision_client
+from selfnav.sim.geometry import (_NEIGHBOURS, AgentState, Coverage, HouseGeometry, clearance, infer_floor_heights,
+                                  sweep_circle)
+from selfnav.sim.housegen import generate_house
+from selfnav.sim.world import collision_client
 from tests.conftest import hand_plan
 
 
@@ -110,7 +110,7 @@ def _on_navigable(geo, s):
 
 @pytest.mark.parametrize("seed,floors", [(11, 1), (12, 1), (13, 2)])
 def test_random_walk_stays_navigable_and_pybullet_agrees(seed, floors):
-    import actors.env as E
+    import selfnav.sim.env as E
 
     env = E.HouseEnv(seed, width=32, height=24, n_floors=floors)
     geo = env.geometry

@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from agent.config import preset
-from agent.memory import MemoryGraph
-from agent.models import build_models
-from evaluation.agents import PolicyAgent
-from evaluation.graph_fidelity import explore_graph, fidelity, graph_distances, spearman
-from evaluation.run_eval import eval_env
+from selfnav.agent.config import preset
+from selfnav.agent.memory import MemoryGraph
+from selfnav.agent.models import build_models
+from selfnav.evaluation.agents import PolicyAgent
+from selfnav.evaluation.graph_fidelity import explore_graph, fidelity, graph_distances, spearman
+from selfnav.evaluation.run_eval import eval_env
 
 
 def test_spearman_against_hand_values():

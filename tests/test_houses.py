@@ -2,8 +2,8 @@ import json
 
 import pytest
 
-from actors.housegen import generate_house
-from actors.houses import HouseSpec, SpecError
+from selfnav.sim.housegen import generate_house
+from selfnav.sim.houses import HouseSpec, SpecError
 
 
 def test_same_seed_same_spec_and_round_trip():

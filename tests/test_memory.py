@@ -2,8 +2,8 @@ import numpy as np
 import torch
 import torch.nn as nn
 
-from agent.memory import MemoryGraph, SceneMemory
-from agent.nets import ReachabilityNet
+from selfnav.agent.memory import MemoryGraph, SceneMemory
+from selfnav.agent.nets import ReachabilityNet
 
 
 class LineR(nn.Module):

@@ -1,7 +1,7 @@
 import torch
 
-from agent.config import preset
-from agent.nets import PolicyCNN, ReachabilityNet, ResNet18, make_policy
+from selfnav.agent.config import preset
+from selfnav.agent.nets import PolicyCNN, ReachabilityNet, ResNet18, make_policy
 
 
 def test_resnet18_is_resnet18():

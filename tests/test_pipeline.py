@@ -9,9 +9,9 @@ import sys
 import numpy as np
 import torch
 
-from agent.config import preset
-from deploy.runtime import run_debug
-from learner.core import LearnerCore
+from selfnav.agent.config import preset
+from selfnav.learner.core import LearnerCore
+from selfnav.runtime.runs import run_debug
 from tests.conftest import wait_until
 
 
@@ -43,7 +43,7 @@ def test_debug_mode_runs_all_three_stages(tmp_path):
 
 def test_two_actors_over_zenoh_loopback(tmp_path):
     out = str(tmp_path / "run")
-    proc = subprocess.run([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
+    proc = subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out",
                            out, "--actors", "2", "--no-progress"], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     log = open(os.path.join(out, "log.txt")).read()
@@ -95,10 +95,10 @@ def test_resume_restores_counters_and_weights(tmp_path):
 
 def test_router_topology_as_in_compose(tmp_path):
     """The compose layout without Docker: a Python Zenoh router; learner and actor both connect to it."""
-    from deploy.runtime import free_endpoint
+    from selfnav.runtime.runs import free_endpoint
 
     ep = free_endpoint()
-    py = [sys.executable, "-m", "deploy.cli"]
+    py = [sys.executable, "-m", "selfnav"]
     common = ["--preset", "tiny", "--house", "1", "--run", "routed"]
     router = subprocess.Popen(py + ["router", "--listen", ep], stderr=subprocess.DEVNULL)
     actor = learner = None
@@ -119,7 +119,7 @@ def test_router_topology_as_in_compose(tmp_path):
 
 
 def test_rerun_recording_of_a_run_verifies(tmp_path):
-    from dashboards.rerun_view import record_run
+    from selfnav.dashboards.rerun_view import record_run
 
     cfg = preset("tiny")
     run = str(tmp_path / "run")
@@ -133,7 +133,7 @@ def test_rerun_recording_of_a_run_verifies(tmp_path):
 
 
 def test_mcap_records_the_wire_and_replays(tmp_path):
-    from dashboards.mcap_record import replay_into, summarize
+    from selfnav.dashboards.mcap_record import replay_into, summarize
 
     cfg = preset("tiny")
     path = str(tmp_path / "wire.mcap")
@@ -149,7 +149,7 @@ def test_mcap_records_the_wire_and_replays(tmp_path):
     assert core.counters["env_steps"] >= fresh.counters["env_steps"] > 0
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(open(path, "rb").read()[:200])
-    proc = subprocess.run([sys.executable, "-m", "deploy.cli", "replay", str(bad)], capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "selfnav", "replay", str(bad)], capture_output=True, text=True)
     assert proc.returncode != 0 and "not a valid selfnav recording" in proc.stderr
 
 
@@ -173,7 +173,7 @@ def _launched(tmp_path, run, *args, **popen):
     import signal
 
     out = str(tmp_path / "run")
-    proc = subprocess.Popen([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--house", "1", "--out",
+    proc = subprocess.Popen([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out",
                              out, "--run", run, "--no-progress", "--set", "stages.explore_updates=500", *args],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, **popen)
     try:
@@ -207,7 +207,7 @@ def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
     """Also: the run seed (--seed 3) reaches the learner and every actor, a restarted actor getting a new one."""
     import signal
 
-    from deploy.runtime import actor_seed
+    from selfnav.runtime.runs import actor_seed
 
     run = f"kill{os.getpid()}"
     with _launched(tmp_path, run, "--actors", "2", "--seed", "3", preexec_fn=_sigint_default) as (proc, log):
@@ -234,7 +234,7 @@ def test_live_rerun_logging_in_debug_mode(tmp_path):
 
 def test_a_new_run_never_overwrites_an_old_one(tmp_path):
     (tmp_path / "metrics.jsonl").write_text('{"stage": "rnet"}\n')
-    proc = subprocess.run([sys.executable, "-m", "deploy.cli", "train", "--preset", "tiny", "--out", str(tmp_path),
+    proc = subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--out", str(tmp_path),
                            "--mode", "debug"], capture_output=True, text=True, timeout=120)
     assert proc.returncode != 0 and "already holds a run" in proc.stderr
     assert (tmp_path / "metrics.jsonl").read_text() == '{"stage": "rnet"}\n'

@@ -1,9 +1,9 @@
-import torch
 import pytest
+import torch
 
-from agent.config import preset
-from agent.nets import make_policy
-from learner.ppo import gae, make_optimizer, ppo_loss, ppo_update
+from selfnav.agent.config import preset
+from selfnav.agent.nets import make_policy
+from selfnav.learner.ppo import gae, make_optimizer, ppo_loss, ppo_update
 
 
 def _slow_gae(r, v, d, last, gamma, lam):

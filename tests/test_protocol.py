@@ -3,10 +3,10 @@ import struct
 import numpy as np
 import pytest
 
-from protocol import keys
-from protocol.codec import Message, ProtocolError, decode, encode, weights_checksum
-from protocol.schema import REWARD_SOURCES
-from protocol.transport import InProcBus, InProcTransport, keyexpr_matches
+from selfnav.protocol import keys
+from selfnav.protocol.codec import Message, ProtocolError, decode, encode, weights_checksum
+from selfnav.protocol.schema import REWARD_SOURCES
+from selfnav.protocol.transport import InProcBus, InProcTransport, keyexpr_matches
 
 
 def traj(T=5, J=3, last=True):
@@ -119,10 +119,10 @@ def test_inproc_transport_and_liveliness():
 def test_actor_stops_collecting_when_its_learner_leaves_and_exits_after_the_timeout():
     import time
 
-    from actors.core import ActorCore
-    from agent.config import preset
-    from deploy.wiring import ActorWorker
-    from protocol import keys
+    from selfnav.actors.core import ActorCore
+    from selfnav.agent.config import preset
+    from selfnav.protocol import keys
+    from selfnav.runtime.workers import ActorWorker
 
     cfg = preset("tiny")
     cfg.runtime.learner_timeout_s = 0.3
@@ -145,10 +145,10 @@ def test_actor_stops_collecting_when_its_learner_leaves_and_exits_after_the_time
 
 
 def test_actor_carries_on_when_its_learner_comes_back():
-    from actors.core import ActorCore
-    from agent.config import preset
-    from deploy.wiring import ActorWorker
-    from protocol import keys
+    from selfnav.actors.core import ActorCore
+    from selfnav.agent.config import preset
+    from selfnav.protocol import keys
+    from selfnav.runtime.workers import ActorWorker
 
     cfg = preset("tiny")
     bus = InProcBus()

@@ -4,8 +4,8 @@ import os
 import numpy as np
 import pytest
 
-from evaluation.reproduce import METHODS, StaleRunError, reproduce
-from evaluation.report import EXPLORE_ROWS, NAV_ROWS
+from selfnav.evaluation.report import EXPLORE_ROWS, NAV_ROWS
+from selfnav.runtime.reproduce import METHODS, StaleRunError, reproduce
 
 
 def test_reproduce_tiny_writes_a_complete_report(tmp_path):
@@ -51,7 +51,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
 
 
 def test_paper_checks_hand_made():
-    from evaluation.report import paper_checks
+    from selfnav.evaluation.report import paper_checks
 
     spl = {"ours_dense": 0.5, "ours_sparse": 0.4, "supervised_nav": 0.45, "sptm": 0.2, "random": 0.1}
     table = {"spl": {m: {"mean": v} for m, v in spl.items()}}
@@ -68,7 +68,7 @@ def test_paper_checks_hand_made():
 
 
 def test_paper_checks_margins_in_standard_errors():
-    from evaluation.report import paper_checks
+    from selfnav.evaluation.report import paper_checks
 
     spl = {"ours_dense": 0.5, "ours_sparse": 0.4, "supervised_nav": 0.45, "sptm": 0.2, "random": 0.1}
     table = {"spl": {m: {"mean": v} for m, v in spl.items()}}
@@ -90,11 +90,11 @@ def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tm
     import sys
     import time
 
-    from evaluation.timing import PartTimer
+    from selfnav.evaluation.timing import PartTimer
 
     path = str(tmp_path / "timings.json")
     # a process killed with -9 in the middle of a part: only the heartbeat file knows how long it ran
-    code = ("import time; from evaluation.timing import PartTimer\n"
+    code = ("import time; from selfnav.evaluation.timing import PartTimer\n"
             f"t = PartTimer({path!r}, beat_s=0.05)\n"
             "with t('train x'):\n    time.sleep(60)\n")
     proc = subprocess.Popen([sys.executable, "-c", code])
@@ -120,7 +120,7 @@ def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tm
 
 
 def test_corrupt_timings_file_is_named(tmp_path):
-    from evaluation.timing import PartTimer
+    from selfnav.evaluation.timing import PartTimer
 
     (tmp_path / "timings.json").write_text('{"train x": ')
     with pytest.raises(ValueError, match="timings.json: not a timings file"):

@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from agent.rewards import (DenseNavTracker, curiosity_reward, dense_nav_rewards, ec_reward, oracle_coverage_reward,
-                           oracle_goal_reward, sparse_nav_reward)
+from selfnav.agent.rewards import (DenseNavTracker, curiosity_reward, dense_nav_rewards, ec_reward,
+                                   oracle_coverage_reward, oracle_goal_reward, sparse_nav_reward)
 
 INF = math.inf
 

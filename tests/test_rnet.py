@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 import torch
 
-from agent.config import preset
-from agent.nets import ReachabilityNet
-from learner.rnet import (augment_frames, balanced_pair_loss, group_batch, pair_labels, predict_pairs, roc_auc,
-                          sample_pairs, train_rnet, train_rnet_groups)
+from selfnav.agent.config import preset
+from selfnav.agent.nets import ReachabilityNet
+from selfnav.learner.rnet import (augment_frames, balanced_pair_loss, group_batch, pair_labels, predict_pairs, roc_auc,
+                                  sample_pairs, train_rnet, train_rnet_groups)
 
 
 def test_sample_pairs_labels_balance_and_order():
@@ -133,7 +133,7 @@ def test_r_learns_a_synthetic_walk():
 
 
 def test_label_ceiling_is_one_on_distance_labelled_pairs_and_below_on_temporal_ones():
-    from learner.rnet_job import collect_walks, geodesic_pairs, label_ceiling, walks_to_pairs
+    from selfnav.learner.rnet_job import collect_walks, geodesic_pairs, label_ceiling, walks_to_pairs
 
     cfg = preset("tiny")
     env, walks = collect_walks(3, cfg, 1, 300, seed=0, quiet=True)

@@ -4,7 +4,7 @@ import sys
 
 
 def selfnav(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "deploy.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "selfnav", *args], capture_output=True, text=True,
                           timeout=timeout)
 
 
@@ -32,10 +32,9 @@ def test_rnet_train_names_a_bad_sampler(tmp_path):
 
 
 def test_rnet_eval_reads_the_r_of_a_training_run(tmp_path):
-    from learner.rnet_job import load_rnet
-
-    from deploy.runtime import run_debug
-    from agent.config import preset
+    from selfnav.agent.config import preset
+    from selfnav.learner.rnet_job import load_rnet
+    from selfnav.runtime.runs import run_debug
 
     run_debug(preset("tiny"), 3, str(tmp_path / "t"), n_actors=1, progress=False, quiet=True)
     net, cfg = load_rnet(str(tmp_path / "t"))

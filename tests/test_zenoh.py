@@ -3,8 +3,8 @@
 import threading
 import time
 
-from deploy.runtime import free_endpoint
-from protocol.transport import ZenohSettings, ZenohTransport
+from selfnav.protocol.transport import ZenohSettings, ZenohTransport
+from selfnav.runtime.runs import free_endpoint
 from tests.conftest import wait_until
 
 

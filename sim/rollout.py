@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actors.geometry import AgentState
+from selfnav.sim.geometry import AgentState
 
 
 @dataclass

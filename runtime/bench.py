@@ -7,6 +7,12 @@ import time
 
 import numpy as np
 
+import selfnav.sim  # noqa: F401  (registers selfnav/House-v0)
+from selfnav.agent.config import preset
+from selfnav.agent.memory import SceneMemory
+from selfnav.agent.nets import ReachabilityNet, make_policy
+from selfnav.learner.ppo import make_optimizer, ppo_update
+
 
 def _walk_actions(n: int, seed: int = 0) -> list[int]:
     return [int(a) for a in np.random.default_rng(seed).choice(3, size=n, p=[0.6, 0.2, 0.2])]
@@ -14,8 +20,6 @@ def _walk_actions(n: int, seed: int = 0) -> list[int]:
 
 def _step_loop(house, width, height, n, out_q=None, barrier=None):
     import gymnasium as gym
-
-    import actors  # noqa: F401  (registers the env)
 
     env = gym.make("selfnav/House-v0", house=house, width=width, height=height, max_steps=10**9)
     env.reset(seed=0)
@@ -36,8 +40,6 @@ def bench_env(house=0, steps: int = 600, sizes=((160, 120), (64, 64))) -> dict:
     """render_fps (rendering only, the same poses a walk visits), step_fps (full env.step through gym.make),
     their ratio, and the speed-up of two env processes over one."""
     import gymnasium as gym
-
-    import actors  # noqa: F401
 
     out = {"house": house, "steps": steps}
     for w, h in sizes:
@@ -87,11 +89,6 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
     """Per preset: steps/s of one actor step (g, novelty against 100 and 500 entries, policy) with each part's
     share, and learner samples/s of one PPO update on a batch of the preset's episode length."""
     import torch
-
-    from agent.config import preset
-    from agent.memory import SceneMemory
-    from agent.nets import ReachabilityNet, make_policy
-    from learner.ppo import make_optimizer, ppo_update
 
     torch.set_num_threads(threads)
     out = {"threads": threads}

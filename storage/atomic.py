@@ -6,7 +6,8 @@ import os
 import tempfile
 
 
-def _atomic(path: str, mode: str, write) -> None:
+def atomic_write(path: str, mode: str, write) -> None:
+    """write(f) into a temporary file beside `path` opened with `mode`, fsync, then rename it to `path`."""
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.basename(path))
@@ -25,8 +26,8 @@ def _atomic(path: str, mode: str, write) -> None:
 def atomic_save(obj, path: str) -> None:
     import torch  # here, so that text writers (evaluation.timing) need not load torch
 
-    _atomic(path, "wb", lambda f: torch.save(obj, f))
+    atomic_write(path, "wb", lambda f: torch.save(obj, f))
 
 
 def atomic_write_text(path: str, text: str) -> None:
-    _atomic(path, "w", lambda f: f.write(text))
+    atomic_write(path, "w", lambda f: f.write(text))

@@ -304,3 +304,15 @@ def spec_from_dict(data) -> HouseSpec:
     return HouseSpec(seed=seed, n_floors=n_floors, wall_height=wall_height, storey_height=storey,
                      footprint=footprint, materials=tuple(materials), rooms=tuple(rooms), solids=tuple(solids),
                      stairs=tuple(stairs), start=start, version=version, meta=meta)
+
+
+WALL_T = 0.05
+"""Wall panel thickness (m): each room lines its own side of a shared wall."""
+
+
+def stair_walls_2d(st: Stairs) -> list[tuple[float, float, float, float]]:
+    """The two walls flanking a flight (x0, y0, x1, y1), the only obstacles while on the stairs."""
+    x0, y0, x1, y1 = st.rect
+    if st.axis == "x":
+        return [(x0, y0, x1, y0 + WALL_T), (x0, y1 - WALL_T, x1, y1)]
+    return [(x0, y0, x0 + WALL_T, y1), (x1 - WALL_T, y0, x1, y1)]

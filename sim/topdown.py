@@ -7,7 +7,7 @@ import math
 import numpy as np
 from PIL import Image, ImageDraw
 
-from actors.geometry import HouseGeometry
+from selfnav.sim.geometry import HouseGeometry
 
 PX_PER_M = 40
 

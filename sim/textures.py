@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from actors.houses import Material
+from selfnav.sim.houses import Material
 
 SIZE = 128
 

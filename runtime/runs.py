@@ -13,10 +13,14 @@ import sys
 import threading
 import time
 
-from agent.config import Config
-from deploy.wiring import ActorWorker, LearnerWorker
-from learner.checkpoint import atomic_write_text
-from protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
+from selfnav.actors.core import ActorCore
+from selfnav.agent.config import Config
+from selfnav.dashboards.live import LiveView
+from selfnav.dashboards.mcap_record import WireRecorder
+from selfnav.learner.core import LearnerCore
+from selfnav.protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
+from selfnav.runtime.workers import ActorWorker, LearnerWorker
+from selfnav.storage.atomic import atomic_write_text
 
 
 def free_endpoint(host: str = "127.0.0.1") -> str:
@@ -96,14 +100,12 @@ class Progress:
 def _live(target, run, role):
     if not target:
         return None
-    from dashboards.live import LiveView
 
     return LiveView(target, run, role)
 
 
 def _learner_core(cfg, out, run, seed, resume, log, init=None):
     """init: (checkpoint path, stage) to start from another run's earlier stages (ignored when resuming)."""
-    from learner.core import LearnerCore
 
     core = LearnerCore(cfg, run, out, seed=seed, log=log)
     ck = os.path.join(out, "checkpoints", "latest.pt")
@@ -122,7 +124,6 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
     run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests);
     record: an MCAP file that receives all the wire traffic; rerun: a live Rerun target (dashboards.live)."""
-    from actors.core import ActorCore
 
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out, quiet)
@@ -137,8 +138,6 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
                           threaded_send=False, log=log, live=live if i == 0 else None) for i in range(n_actors)]
     recorder = None
     if record:
-        from dashboards.mcap_record import WireRecorder
-
         recorder = WireRecorder(record)
         recorder.attach(InProcTransport(bus), run)
     learner.publish(core.current_weights() + [core.control()])
@@ -201,8 +200,6 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
 
 def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: int = 0,
               settings: ZenohSettings | None = None, rerun: str | None = None):
-    from actors.core import ActorCore
-
     import torch
 
     torch.set_num_threads(1)
@@ -236,7 +233,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
     log = log or make_log(out)
-    py = [sys.executable, "-m", "deploy.cli"]
+    py = [sys.executable, "-m", "selfnav"]
     lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed", str(seed)] \
         + (["--resume"] if resume else []) \
         + ([] if progress else ["--no-progress"]) + (["--init-from", init[0], "--init-stage", init[1]] if init else []) \

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-PRESETS = ("paper", "cpu", "quick", "tiny")
-
 import argparse
 import json
 import os
 import sys
+
+from selfnav.agent.config import PRESETS  # config is plain dataclasses: cheap to import for --help
 
 
 def _house_arg(p: argparse.ArgumentParser):
@@ -18,43 +18,15 @@ def _house_arg(p: argparse.ArgumentParser):
 
 
 def cmd_house_show(a) -> int:
-    import numpy as np
-    from PIL import Image
+    from selfnav.sim.show import house_show
 
-    from actors.env import HouseEnv
-    from actors.topdown import top_down_map
-
-    env = HouseEnv(a.house, width=a.width, height=a.height, n_rooms=a.rooms, n_floors=a.floors)
-    os.makedirs(a.out, exist_ok=True)
-    spec = env.spec_house
-    spec.save(os.path.join(a.out, "spec.json"))
-    geo = env.geometry
-    rng = np.random.default_rng(spec.seed)
-    obs, _ = env.reset()
-    views = [obs]  # the entrance, then random navigable poses (marked on the map)
-    goals = env.sample_goal_states(rng, max(0, a.views - 1))
-    views += [env.render_view(state, yaw) for state, yaw in goals]
-    marks = [(state.x, state.y, (240, 80, 40)) for state, _ in goals]
-    cols = min(len(views), 4)
-    rows = [np.concatenate(views[i:i + cols] + [np.zeros_like(views[0])] * (cols - len(views[i:i + cols])), 1)
-            for i in range(0, len(views), cols)]
-    Image.fromarray(np.concatenate(rows, 0)).save(os.path.join(a.out, "views.png"))
-    written = ["spec.json", "views.png"]
-    for fl in range(spec.n_floors):
-        on_floor = [m for m, (st, _) in zip(marks, goals) if geo.floor_of(geo.height(st)) == fl]
-        top_down_map(geo, fl, points=on_floor).save(
-            os.path.join(a.out, f"map_floor{fl}.png"))
-        written.append(f"map_floor{fl}.png")
-    summary = {"seed": spec.seed, "floors": spec.n_floors, "rooms": len(spec.rooms), "solids": len(spec.solids),
-               "footprint_m": spec.footprint, "navigable_m2": round(float(geo.reachable.sum()) * geo.res ** 2, 1),
-               "inferred_floor_heights": geo.floor_heights(), "files": written}
-    print(json.dumps(summary, indent=1))
-    env.close()
+    print(json.dumps(house_show(a.house, a.out, width=a.width, height=a.height, n_rooms=a.rooms, n_floors=a.floors,
+                                n_views=a.views), indent=1))
     return 0
 
 
 def cmd_bench_env(a) -> int:
-    from deploy.bench import bench_env
+    from selfnav.runtime.bench import bench_env
 
     res = bench_env(house=int(a.house) if str(a.house).isdigit() else a.house, steps=a.steps)
     if a.json:
@@ -66,7 +38,7 @@ def cmd_bench_env(a) -> int:
 
 
 def _preset_cfg(name: str):
-    from agent.config import preset
+    from selfnav.agent.config import preset
 
     return preset(name)
 
@@ -74,7 +46,7 @@ def _preset_cfg(name: str):
 def cmd_rnet_train(a) -> int:
     import torch
 
-    from learner.rnet_job import train_job
+    from selfnav.learner.rnet_job import train_job
 
     torch.set_num_threads(a.threads)
     cfg = _config(a)
@@ -87,24 +59,16 @@ def cmd_rnet_train(a) -> int:
 def cmd_rnet_eval(a) -> int:
     import torch
 
-    from learner.rnet_job import eval_job
+    from selfnav.learner.rnet_job import eval_job, format_eval
 
     torch.set_num_threads(a.threads)
     res = eval_job(a.run, seed=a.seed, quiet=a.json)
-    if a.json:
-        print(json.dumps(res, indent=1))
-    else:
-        t, g = res["temporal"], res["geodesic"]
-        print(f"temporal pairs: accuracy {t['pair_accuracy']:.3f}  roc_auc {t['roc_auc']:.3f}  (n={t['n_pairs']})")
-        c = t["label_ceiling"]
-        print(f"  label ceiling (oracle on true geodesic distance <= {c['distance_m']} m): {c['pair_accuracy']:.3f}")
-        if g.get("n_pairs"):
-            print(f"geodesic pairs: accuracy {g['pair_accuracy']:.3f}  roc_auc {g['roc_auc']:.3f}  (n={g['n_pairs']})")
+    print(json.dumps(res, indent=1) if a.json else format_eval(res))
     return 0
 
 
 def cmd_bench_agent(a) -> int:
-    from deploy.bench import bench_agent
+    from selfnav.runtime.bench import bench_agent
 
     res = bench_agent(presets=tuple(a.presets.split(",")), threads=a.threads)
     print(json.dumps(res, indent=1) if a.json else res)
@@ -119,7 +83,7 @@ def _cfg_args(p: argparse.ArgumentParser):
 
 
 def _config(a):
-    from agent.config import apply_overrides
+    from selfnav.agent.config import apply_overrides
 
     try:
         return apply_overrides(_preset_cfg(a.preset), a.overrides)
@@ -158,7 +122,7 @@ def _init_args(p):
 def cmd_train(a) -> int:
     import torch
 
-    from deploy.runtime import launch, run_debug
+    from selfnav.runtime.runs import launch, run_debug
 
     cfg = _config(a)
     if a.mode == "debug":
@@ -176,10 +140,10 @@ def cmd_train(a) -> int:
 def cmd_learner(a) -> int:
     import torch
 
-    from deploy.runtime import run_learner
+    from selfnav.runtime.runs import run_learner
 
     torch.set_num_threads(a.threads)
-    from protocol.transport import ZenohSettings
+    from selfnav.protocol.transport import ZenohSettings
 
     listen = [] if a.listen in ("", "none") else [a.listen]
     mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
@@ -190,13 +154,13 @@ def cmd_learner(a) -> int:
 
 
 def cmd_actor(a) -> int:
-    from deploy.runtime import run_actor
+    from selfnav.runtime.runs import run_actor
 
     import re
     import socket
 
     ident = a.id if a.id != "auto" else re.sub(r"[^A-Za-z0-9_.-]", "-", socket.gethostname())
-    from protocol.transport import ZenohSettings
+    from selfnav.protocol.transport import ZenohSettings
 
     run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
               settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun)
@@ -206,7 +170,7 @@ def cmd_actor(a) -> int:
 def cmd_router(a) -> int:
     import time
 
-    from protocol.transport import ZenohSettings, ZenohTransport
+    from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 
     t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen))
     print(f"zenoh router listening on {a.listen}; Ctrl-C to stop", file=sys.stderr)
@@ -219,7 +183,7 @@ def cmd_router(a) -> int:
 
 
 def cmd_bench_system(a) -> int:
-    from deploy.bench_system import bench_system
+    from selfnav.runtime.bench_system import bench_system
 
     res = bench_system(preset=a.preset, house=a.house, window=a.window, train=not a.no_train)
     print(json.dumps(res, indent=1) if a.json else res)
@@ -229,7 +193,7 @@ def cmd_bench_system(a) -> int:
 def cmd_eval(a) -> int:
     import torch
 
-    from evaluation.run_eval import eval_run
+    from selfnav.evaluation.run_eval import eval_run
 
     torch.set_num_threads(a.threads)
     res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random, quiet=a.json)
@@ -244,31 +208,20 @@ def cmd_eval(a) -> int:
 def cmd_graph(a) -> int:
     import torch
 
-    from evaluation.graph_fidelity import graph_report
+    from selfnav.evaluation.graph_fidelity import format_graph_report, graph_report
 
     torch.set_num_threads(a.threads)
     if a.episodes < 1:
         raise SystemExit(f"selfnav graph: --episodes must be at least 1, got {a.episodes}")
     res = graph_report(a.run, episodes=a.episodes, seed=a.seed)
-    if a.json:
-        print(json.dumps(res, indent=1))
-        return 0
-    m = res["mean"]
-    fmt = lambda v, f: "n/a" if v is None else format(v, f)  # noqa: E731
-    print(f"{a.run}: {res['steps']} exploration steps, mean of {a.episodes} episodes\n"
-          f"  SMB entries {fmt(m['entries'], '.1f')}, graph edges {fmt(m['edges'], '.1f')}, "
-          f"connected pairs {fmt(m['connected'], '.0%')}\n"
-          f"  Spearman(graph edges, geodesic m) {fmt(m['spearman'], '.2f')}, {fmt(m['m_per_edge'], '.2f')} m per edge "
-          f"(median); edges {fmt(m['edge_m_median'], '.2f')} m long (median)\n"
-          f"  localisation: p_t {fmt(m['localisation_m_median'], '.2f')} m from the agent (median), "
-          f"over 3 m at {fmt(m['localisation_far'], '.1%')} of steps")
+    print(json.dumps(res, indent=1) if a.json else format_graph_report(res))
     return 0
 
 
 def cmd_reproduce(a) -> int:
     import torch
 
-    from evaluation.reproduce import StaleRunError, reproduce
+    from selfnav.runtime.reproduce import StaleRunError, reproduce
 
     torch.set_num_threads(a.threads)
     houses = [h.strip() for h in a.houses.split(",") if h.strip()]
@@ -284,7 +237,7 @@ def cmd_reproduce(a) -> int:
 def cmd_dashboard(a) -> int:
     import time
 
-    from dashboards.rerun_view import record_run
+    from selfnav.dashboards.rerun_view import record_run
 
     res = record_run(a.run, out_rrd=a.out, steps=a.steps, serve=a.serve)
     print(json.dumps(res))
@@ -299,29 +252,18 @@ def cmd_dashboard(a) -> int:
 
 
 def cmd_record(a) -> int:
-    import time
+    from selfnav.dashboards.mcap_record import record_live
+    from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 
-    from dashboards.mcap_record import WireRecorder
-    from protocol.transport import ZenohSettings, ZenohTransport
-
-    t = ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]))
-    rec = WireRecorder(a.out)
-    rec.attach(t, a.run)
     print(f"recording selfnav/{a.run}/** to {a.out}; Ctrl-C to stop", file=sys.stderr)
-    t0 = time.monotonic()
-    try:
-        while a.seconds is None or time.monotonic() - t0 < a.seconds:
-            time.sleep(0.2)
-    except KeyboardInterrupt:
-        pass
-    t.close()
-    rec.close()
-    print(json.dumps({"out": a.out, "messages": sum(rec.counts.values()), "invalid": rec.invalid}))
+    res = record_live(ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect])), a.run, a.out,
+                      seconds=a.seconds)
+    print(json.dumps(res))
     return 0
 
 
 def cmd_replay(a) -> int:
-    from dashboards.mcap_record import summarize
+    from selfnav.dashboards.mcap_record import summarize
 
     try:
         res = summarize(a.file)
@@ -490,7 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    from deploy.runtime import check_fresh
+    from selfnav.runtime.runs import check_fresh
 
     if args.cmd in ("train", "learner"):
         try:

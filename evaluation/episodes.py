@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 
-from actors.geometry import Coverage
-from evaluation.evalset import EvalSet
-from evaluation.metrics import breakdown, goal_columns, spl, success_rate
+from selfnav.evaluation.metrics import breakdown, goal_columns, spl, success_rate
+from selfnav.sim.evalset import EvalSet
+from selfnav.sim.geometry import Coverage
 
 SUCCESS_RADIUS = 1.0
 

@@ -4,12 +4,12 @@ every method and run is evaluated on the same goals."""
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
-from actors.geometry import AgentState
+from selfnav.sim.geometry import AgentState
+from selfnav.storage.atomic import atomic_write
 
 FORMAT = "selfnav.evalset/1"
 
@@ -27,10 +27,9 @@ class EvalSet:
 
     def save(self, path: str):
         arr = np.array([[s.x, s.y, s.layer] for s in self.states], float)
-        tmp = path + ".tmp.npz"
-        np.savez_compressed(tmp, views=self.views, states=arr, yaws=self.yaws, start_distance=self.start_distance,
-                            meta=np.array(json.dumps({"format": FORMAT, "house": self.house})))
-        os.replace(tmp, path)
+        meta = np.array(json.dumps({"format": FORMAT, "house": self.house}))
+        atomic_write(path, "wb", lambda f: np.savez_compressed(f, views=self.views, states=arr, yaws=self.yaws,
+                                                               start_distance=self.start_distance, meta=meta))
 
     @staticmethod
     def load(path: str) -> "EvalSet":

@@ -21,7 +21,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from actors.houses import HouseSpec, Stairs
+from selfnav.sim.houses import HouseSpec, Stairs, stair_walls_2d
 
 AGENT_RADIUS = 0.2
 AGENT_HEIGHT = 1.5
@@ -175,7 +175,6 @@ class HouseGeometry:
                     circles.append(((s.lo[0] + s.hi[0]) / 2, (s.lo[1] + s.hi[1]) / 2, (s.hi[0] - s.lo[0]) / 2))
             layers.append(Layer("floor", fl, np.array(boxes, float).reshape(-1, 4),
                                 np.array(circles, float).reshape(-1, 3)))
-        from actors.housegen import stair_walls_2d
         for i, st in enumerate(spec.stairs):
             layers.append(Layer("stair", i, np.array(stair_walls_2d(st), float).reshape(-1, 4), np.zeros((0, 3)),
                                 stair=st))

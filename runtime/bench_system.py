@@ -16,7 +16,15 @@ import tempfile
 import threading
 import time
 
-from agent.config import Config
+from selfnav.actors.core import ActorCore
+from selfnav.agent.config import Config, preset as make_preset
+from selfnav.agent.models import build_models, load_arrays
+from selfnav.learner.core import LearnerCore
+from selfnav.protocol import keys
+from selfnav.protocol.codec import decode, encode
+from selfnav.protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
+from selfnav.runtime.runs import free_endpoint
+from selfnav.runtime.workers import ActorWorker, LearnerWorker
 
 WARMUP_S = 6.0
 
@@ -26,11 +34,6 @@ def _walk_cfg_args(preset: str, house: str) -> list[str]:
 
 
 def collect_debug(cfg: Config, house, window: float) -> float:
-    from actors.core import ActorCore
-    from deploy.wiring import ActorWorker, LearnerWorker
-    from learner.core import LearnerCore
-    from protocol.transport import InProcBus, InProcTransport
-
     bus = InProcBus()
     with tempfile.TemporaryDirectory() as out:
         core = LearnerCore(cfg, "bench", out, log=lambda s: None)
@@ -49,11 +52,6 @@ def collect_debug(cfg: Config, house, window: float) -> float:
 
 
 def collect_zenoh(preset: str, house: str, n_actors: int, window: float) -> float:
-    from deploy.runtime import free_endpoint
-    from protocol import keys
-    from protocol.codec import decode
-    from protocol.transport import ZenohSettings, ZenohTransport
-
     ep = free_endpoint()
     t = ZenohTransport(ZenohSettings(listen=[ep]))
     lock, log = threading.Lock(), []
@@ -64,7 +62,7 @@ def collect_zenoh(preset: str, house: str, n_actors: int, window: float) -> floa
             log.append((time.monotonic(), n))
 
     t.subscribe(keys.all_of("bench", "walk"), on)
-    procs = [subprocess.Popen([sys.executable, "-m", "deploy.cli", "actor", *_walk_cfg_args(preset, house), "--run",
+    procs = [subprocess.Popen([sys.executable, "-m", "selfnav", "actor", *_walk_cfg_args(preset, house), "--run",
                                "bench", "--id", f"a{i}", "--connect", ep, "--seed", str(i + 1)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(n_actors)]
     try:
@@ -93,12 +91,6 @@ def collect_zenoh(preset: str, house: str, n_actors: int, window: float) -> floa
 
 
 def broadcast_latency(cfg: Config, n: int = 20) -> dict:
-    from agent.models import build_models, load_arrays
-    from deploy.runtime import free_endpoint
-    from learner.core import LearnerCore
-    from protocol.codec import decode, encode
-    from protocol.transport import ZenohSettings, ZenohTransport
-
     ep = free_endpoint()
     a, b = ZenohTransport(ZenohSettings(listen=[ep])), ZenohTransport(ZenohSettings(connect=[ep]))
     target = build_models(cfg)["explore"]
@@ -132,7 +124,7 @@ def broadcast_latency(cfg: Config, n: int = 20) -> dict:
 def explore_stage_sps(preset: str, house: str, actors: int) -> dict:
     with tempfile.TemporaryDirectory() as out:
         run = os.path.join(out, "run")
-        subprocess.run([sys.executable, "-m", "deploy.cli", "train", "--preset", preset, "--house", house, "--out",
+        subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", preset, "--house", house, "--out",
                         run, "--actors", str(actors), "--no-progress"], check=True, capture_output=True, timeout=3600)
         rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
     start = next(r for r in rows if r["stage"] == "rnet")
@@ -143,8 +135,6 @@ def explore_stage_sps(preset: str, house: str, actors: int) -> dict:
 
 
 def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, train: bool = True) -> dict:
-    from agent.config import preset as make_preset
-
     import torch
 
     torch.set_num_threads(1)

@@ -14,10 +14,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from actors.houses import HouseSpec, Material, Pose, Room, Solid, Stairs
+from selfnav.sim.geometry import HouseGeometry
+from selfnav.sim.houses import WALL_T, HouseSpec, Material, Pose, Room, Solid, Stairs, stair_walls_2d
 
 DM = 0.1  # metres per layout unit
-WALL_T = 0.05  # wall panel thickness (each room lines its own side of a shared wall)
 DOOR_H = 2.1
 MIN_ROOM = 24  # dm, smallest room side
 
@@ -314,9 +314,7 @@ def generate_house(seed: int, n_rooms: int | None = None, n_floors: int = 1, wal
         raise ValueError(f"n_floors must be 1 or 2, got {n_floors}")
     if n_rooms is not None and not 1 <= n_rooms <= 16:
         raise ValueError(f"n_rooms must be in 1..16, got {n_rooms}")
-    from actors.geometry import HouseGeometry  # the generator checks its own output on the navigable grid
-
-    for attempt in range(max_tries):
+    for attempt in range(max_tries):  # the generator checks its own output on the navigable grid
         rng = np.random.default_rng([seed, attempt])
         spec = _try_generate(rng, seed, n_rooms, n_floors, wall_height, storey_height)
         if spec is None:
@@ -416,14 +414,6 @@ def _try_generate(rng, seed, n_rooms, n_floors, wall_h, storey):
                      footprint=(0.0, 0.0, width * DM, depth * DM), materials=tuple(mats.items), rooms=tuple(rooms),
                      solids=tuple(solids), stairs=tuple(stairs), start=Pose(start_x, start_y, 0, 0.0),
                      meta={"generator": "selfnav.housegen/1", "n_rooms_per_floor": k})
-
-
-def stair_walls_2d(st: Stairs) -> list[tuple[float, float, float, float]]:
-    """The two walls flanking a flight (x0, y0, x1, y1), the only obstacles while on the stairs."""
-    x0, y0, x1, y1 = st.rect
-    if st.axis == "x":
-        return [(x0, y0, x1, y0 + WALL_T), (x0, y1 - WALL_T, x1, y1)]
-    return [(x0, y0, x0 + WALL_T, y1), (x1 - WALL_T, y0, x1, y1)]
 
 
 def stair_solids(st: Stairs, storey: float, wall_h: float, wall_mat: int, rail_mat: int, n_steps: int = 14):

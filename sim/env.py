@@ -12,10 +12,11 @@ import math
 import gymnasium as gym
 import numpy as np
 
-from actors.geometry import AGENT_RADIUS, AgentState, HouseGeometry
-from actors.housegen import generate_house
-from actors.houses import HouseSpec
-from actors.world import World
+from selfnav.agent.config import Config
+from selfnav.sim.geometry import AGENT_RADIUS, AgentState, HouseGeometry
+from selfnav.sim.housegen import generate_house
+from selfnav.sim.houses import HouseSpec
+from selfnav.sim.world import World
 
 FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
 ACTION_NAMES = ("forward", "turn_left", "turn_right")
@@ -127,3 +128,10 @@ class HouseEnv(gym.Env):
 
 def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def make_env(house, cfg: Config, max_steps: int):
+    """`selfnav/House-v0` at the config's env settings (view size, step, turn, rooms, floors)."""
+    e = cfg.env
+    return gym.make("selfnav/House-v0", house=house, width=e.width, height=e.height, forward_step=e.forward_step,
+                    turn_deg=e.turn_deg, max_steps=max_steps, n_rooms=e.n_rooms, n_floors=e.n_floors)

@@ -13,11 +13,11 @@ import tempfile
 from collections import defaultdict
 
 import numpy as np
-import pybullet as p
 from PIL import Image
 
-from actors.houses import HouseSpec
-from actors.textures import make_texture
+from selfnav.sim.bullet import pybullet as p
+from selfnav.sim.houses import HouseSpec
+from selfnav.sim.textures import make_texture
 
 EYE_HEIGHT = 1.25
 MAX_VERTS = 6000  # per visual mesh

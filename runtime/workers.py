@@ -12,8 +12,8 @@ import threading
 import time
 from collections import deque
 
-from protocol import keys
-from protocol.codec import Message, ProtocolError, decode, encode
+from selfnav.protocol import keys
+from selfnav.protocol.codec import Message, ProtocolError, decode, encode
 
 
 class RateLimitedLog:
@@ -166,7 +166,7 @@ class ActorWorker:
             key = keys.walk(self.core.run, self.core.id) if m.type == "walk" else keys.traj(self.core.run, self.core.id)
             self.sender.send(key, encode(m))
         if self.live is not None and msgs and self.core.stage != "rnet":
-            self.live.actor_slot(self.core.slots[0], self.core.steps_done)
+            self.live.actor_map(self.core.map_view(0), self.core.steps_done)
         self._heartbeat()
         return len(msgs)
 

@@ -21,11 +21,16 @@ import contextlib
 import json
 import os
 
-from agent.config import Config, apply_overrides, preset as make_preset
-from evaluation.agents import PolicyAgent, RandomAgent
-from evaluation.run_eval import evaluate
-from evaluation.timing import PartTimer
-from learner.checkpoint import atomic_write_text
+from selfnav.agent.config import Config, apply_overrides, preset as make_preset
+from selfnav.evaluation.agents import PolicyAgent, RandomAgent
+from selfnav.evaluation.graph_fidelity import graph_report
+from selfnav.evaluation.report import write_report
+from selfnav.evaluation.run_eval import evaluate
+from selfnav.evaluation.sptm import load_sptm, train_sptm_job
+from selfnav.evaluation.timing import PartTimer
+from selfnav.runtime.runs import launch, make_log, run_debug
+from selfnav.sim.evalset import EvalSet
+from selfnav.storage.atomic import atomic_write_text
 
 NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
 EXPLORE_METHODS = ("ours_dense", "ec", "no_memory", "supervised_explore")
@@ -101,13 +106,9 @@ def _train(name, base, preset_name, house, folder, run, mode, actors, extra_over
     resume = os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))
     log(f"{name}: training ({mode}{', resuming' if resume else ''})")
     if mode == "debug":
-        from deploy.runtime import run_debug
-
         cfg = method_config(base, overrides)
         run_debug(cfg, house, run, n_actors=actors, resume=resume, progress=False, quiet=True, init=init_arg)
     else:
-        from deploy.runtime import launch
-
         args = ["--preset", preset_name, "--house", str(house), *extra_overrides, *_override_args(overrides)]
         rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg)
         if rc != 0:
@@ -118,8 +119,6 @@ def check_eval_set(folder: str, base: Config) -> str:
     """The house's eval set path; an existing set must have the config's number of goals."""
     es_path = os.path.join(folder, "evalset.npz")
     if os.path.exists(es_path):
-        from evaluation.evalset import EvalSet
-
         n = len(EvalSet.load(es_path))
         if n != base.stages.eval_goals:
             raise StaleRunError(f"{es_path} has {n} goals, this command's config stages.eval_goals="
@@ -139,8 +138,6 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: Pa
         if name == "random":
             agent, cfg = RandomAgent(0), base
         elif name == "sptm":
-            from evaluation.sptm import load_sptm
-
             agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt")), base
         else:
             agent = PolicyAgent.from_run(os.path.join(folder, name))
@@ -158,7 +155,6 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: Pa
 def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
     """`selfnav graph` of ours (its R and exploration policy build the graph the dense reward is measured on):
     the per-episode means, cached in ours_dense/graph.json."""
-    from evaluation.graph_fidelity import graph_report
 
     out = os.path.join(folder, "ours_dense", "graph.json")
     if not os.path.exists(out):
@@ -172,9 +168,6 @@ def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
 
 def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", actors: int = 2,
               overrides: list[str] | None = None, quiet: bool = False) -> dict:
-    from deploy.runtime import make_log
-    from evaluation.report import write_report
-
     os.makedirs(out, exist_ok=True)
     log = make_log(out, quiet)
     base = make_preset(preset_name)
@@ -188,7 +181,6 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         check_eval_set(folder, base)  # before hours of training, not after
         for name in METHODS:
             train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log, timer)
-        from evaluation.sptm import train_sptm_job
 
         sptm_out = os.path.join(folder, "sptm")
         if not os.path.exists(os.path.join(sptm_out, "sptm.pt")):

@@ -1,0 +1,56 @@
+"""One batched agent step, the same for the actor (several envs in lockstep), the evaluation agents and the
+dashboards' episodes (paper sections 3.2 and 3.3).
+
+For env i at step t: `observe` embeds the view, g(x_t), and applies the SMB update rule (eq. 1) with the memory
+graph G_t; `policy` runs a policy (eqs. 2-4 without a goal, 7-9 with one) on x_t and the memory, in which the SMB
+Transformer masks the entries inserted at t or later, so it attends to M_{t-1}. Sampling an action from the logits
+is the caller's: the actor and the evaluation draw from different generators.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from selfnav.agent.config import Config
+from selfnav.agent.memory import MemoryStep, SceneMemory, memory_batch
+
+
+class AgentStep:
+    """The agent's state of n envs (one SMB each, and g of each env's latest view) and its batched step."""
+
+    def __init__(self, models: dict, cfg: Config, n_envs: int):
+        self.models = models
+        e, m = cfg.env, cfg.memory
+        self.memories = [SceneMemory(models["rnet"], m.tau, m.capacity, (e.height, e.width, 3)) for _ in range(n_envs)]
+        self.g: list[torch.Tensor | None] = [None] * n_envs
+        """g(x_t) of each env's latest observed view; None until the episode's first view is observed."""
+
+    def reset(self, i: int) -> None:
+        """A new episode in env i: an empty SMB (it resets per episode) and no view yet."""
+        self.memories[i].reset()
+        self.g[i] = None
+
+    @torch.no_grad()
+    def observe(self, views: list[np.ndarray], t: list[int], envs: list[int] | None = None) -> list[MemoryStep]:
+        """g of each view x_t, in one batched pass, then the SMB update of its env at step t. envs: the envs the
+        views belong to (default all, in order)."""
+        envs = list(range(len(views))) if envs is None else envs
+        g = self.models["rnet"].embed(torch.from_numpy(np.stack(views)))  # [E, H, W, 3] -> [E, D]
+        steps = []
+        for k, i in enumerate(envs):
+            self.g[i] = g[k]
+            steps.append(self.memories[i].step(g[k], views[k], t[k]))
+        return steps
+
+    @torch.no_grad()
+    def policy(self, name: str, views: list[np.ndarray], t: list[int],
+               goals: list[np.ndarray] | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Policy `name` ("explore" or "navigate") on every env's view x_t at step t and its memory (padded), with
+        the goal views when navigating: logits [E, A] and values [E]."""
+        obs = torch.from_numpy(np.stack(views))[:, None]  # [E, 1, H, W, 3]: one step per env
+        steps = torch.tensor(t, dtype=torch.long)[:, None]  # [E, 1]
+        mem, mem_step = memory_batch(self.memories)
+        goal = None if goals is None else torch.from_numpy(np.stack(goals))[:, None]  # [E, 1, H, W, 3]
+        logits, values = self.models[name](obs, steps, mem, mem_step, goal)
+        return logits[:, 0], values[:, 0]

@@ -1,0 +1,7 @@
+"""`python -m selfnav` is the `selfnav` command."""
+
+import sys
+
+from selfnav.cli import main
+
+sys.exit(main())
