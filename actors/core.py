@@ -60,6 +60,9 @@ class _Truth:
     mem_states: list = field(default_factory=list)
     """The body state at which each SMB entry was seen."""
     goal_state: object = None
+    goal_arrived: bool = False
+    """Whether the agent has come within 1 m (geodesic) of the current goal: a goal counts once in
+    `oracle_goals_reached`, however long the agent lingers there."""
     path: list = field(default_factory=list)
     """(x, y) of every step of this episode (dashboards)."""
 
@@ -294,6 +297,7 @@ class ActorCore:
             view = memory.obs[j]
             goal.index, goal.node, s.truth.goal_state, goal.key = j, j, s.truth.mem_states[j], memory.keys[j]
         goal.images.append(view.copy())
+        s.truth.goal_arrived = False
         goal.dense.reset()
         if goal.node is not None:
             goal.dense(memory.graph.shortest_path_length(memory.prev_closest, goal.node))
@@ -322,7 +326,9 @@ class ActorCore:
                 r[src["dense_nav"]] = s.goal.dense(length)
             true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
             r[src["oracle_goal"]] = oracle_goal_reward(true_d)
-            s.stats["oracle_goals_reached"] += int(true_d < 1.0)
+            if true_d < 1.0 and not s.truth.goal_arrived:
+                s.truth.goal_arrived = True
+                s.stats["oracle_goals_reached"] += 1
             # ours decides it has arrived by R; the supervised baseline by the true distance it is trained on
             reached = (true_d < 1.0) if self.cfg.stages.nav_goals == "evalset" else r[src["sparse_nav"]] > 0
             s.stats["goals_reached"] += int(reached)

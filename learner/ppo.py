@@ -94,7 +94,9 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     data = {**batch, "adv": adv, "ret": ret}
     E = batch["actions"].shape[0]
     stats: dict[str, list[float]] = {k: [] for k in PPOLoss._fields}
-    policy.train()
+    # Scored as the actors act, with dropout off: with it on in the update only, the ratio is not 1 before any step
+    # and clipping drops gradients for no reason. (The policies hold no batch norm, so eval() changes dropout only.)
+    policy.eval()
     for _ in range(cfg.epochs):
         perm = torch.randperm(E, generator=generator)
         for chunk in torch.chunk(perm, min(cfg.minibatches, E)):

@@ -1,6 +1,7 @@
 """The actor core on its own: stage gating, chunk contents, reward timing, memory carried once per episode."""
 
 import numpy as np
+import torch
 
 from selfnav.actors.core import ActorCore
 from selfnav.protocol.schema import REWARD_INDEX
@@ -45,3 +46,32 @@ def test_explore_chunks_reward_timing_and_memory():
     assert stats["memory_size"] == len(mem_step) and stats["coverage_m2"] >= 1
     for c in chunks:
         decode(encode(c))  # every chunk is a valid wire message
+
+
+def test_oracle_goals_reached_counts_goals_not_steps():
+    """An agent that turns in place on its goal is within 1 m at every navigation step: one goal, one arrival."""
+    cfg = preset("tiny")
+    cfg.memory.tau = 0.999999  # R never says "reached", so the goal is never switched
+    core = ActorCore(cfg, 1, "r", "a0", seed=0)
+    core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
+    models = build_models(cfg)
+    for name in ("explore", "navigate"):
+        with torch.no_grad():
+            models[name].pi.bias.copy_(torch.tensor([-50.0, 50.0, -50.0]))  # always turn left: never moves
+    for name in ("rnet", "explore", "navigate"):
+        core.apply(_weights(models, name))
+
+    def goal_here(i):  # the goal is where the agent stands
+        s = core.slots[i]
+        s.goal.index, s.goal.node, s.goal.key = 0, None, core.agent.memories[i].keys[0]
+        s.goal.images.append(s.obs.copy())
+        s.truth.goal_state, s.truth.goal_arrived = s.env.unwrapped.state, False
+        s.stats["goals_set"] += 1
+
+    core._set_goal = goal_here
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks += core.collect()
+    stats = chunks[-1].meta["episode_stats"]
+    assert stats["goals_set"] == 1 and stats["goals_reached"] == 0
+    assert stats["oracle_goals_reached"] == 1  # counting steps would give cfg.stages.nav_steps (30)

@@ -3,7 +3,7 @@ import torch
 
 from selfnav.agent.config import preset
 from selfnav.agent.nets import make_policy
-from selfnav.learner.ppo import gae, make_optimizer, ppo_loss, ppo_update
+from selfnav.learner.ppo import gae, make_optimizer, policy_forward, ppo_loss, ppo_update
 
 
 def _slow_gae(r, v, d, last, gamma, lam):
@@ -106,3 +106,24 @@ def test_ppo_update_runs_and_ignores_invalid_steps():
     ppo_update(pol, opt, sched, b2, cfg.ppo, torch.Generator().manual_seed(0))
     for k, v in pol.state_dict().items():
         assert torch.allclose(v, after[k], atol=1e-6), k
+
+
+def test_first_epoch_ratio_is_one_with_dropout():
+    """Actors act with dropout off; the update must score the same actions the same way, so before any step the
+    ratio is exactly 1 (no clipping, no KL) even with dropout > 0."""
+    cfg = preset("tiny")
+    cfg.policy.dropout = 0.3
+    cfg.ppo.epochs, cfg.ppo.minibatches = 1, 1
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8)
+    b = _batch(cfg)
+    pol.eval()  # as the actors act
+    with torch.no_grad():
+        logits, values = policy_forward(pol, b)
+        dist = torch.distributions.Categorical(logits=logits)
+        b["logp"], b["values"] = dist.log_prob(b["actions"]), values
+    pol.train()  # whatever mode the learner left it in
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    assert stats["losses/clipfrac"] == 0.0
+    assert abs(stats["losses/approx_kl"]) < 1e-7
