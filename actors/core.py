@@ -268,16 +268,27 @@ class ActorCore:
                 rewards, reached = self._rewards(i, memory_steps[i], nav_phase)
                 if nav_phase or self.stage == "explore":
                     k = s.taken
+                    # done: the step ended the task (a goal reached); the time limit is not a termination
                     s.out.append(obs=k.obs, actions=k.action, logp=k.logp, values=k.value, rewards=rewards,
-                                 dones=s.t >= ep_len or reached, t=k.t,
+                                 dones=reached, t=k.t,
                                  goal_id=len(s.goal.images) - 1 if nav_phase else -1, pose=np.asarray(s.info["pose"]))
                 if reached:
                     s.goal.index = None  # the next step sets a new goal
             self.steps_done += len(self.slots)
             if self.slots[0].t >= ep_len:
                 break
-        return [self._chunk_message(i, last=s.t >= ep_len) for i, s in enumerate(self.slots)
-                if len(s.out) or s.t >= ep_len]
+        end_values = self._end_values() if self.slots[0].t >= ep_len else None
+        return [self._chunk_message(i, last=s.t >= ep_len, end_value=None if end_values is None else end_values[i])
+                for i, s in enumerate(self.slots) if len(s.out) or s.t >= ep_len]
+
+    def _end_values(self) -> np.ndarray:
+        """V(x_T) of every env at the time limit: an episode cut by time is not over, so the learner bootstraps
+        its last step from the critic (an episode that ended on a goal does not use it)."""
+        nav = self.stage == "navigate"
+        goals = [s.goal.images[-1] for s in self.slots] if nav else None
+        _, values = self.agent.policy("navigate" if nav else "explore", [s.obs for s in self.slots],
+                                      [s.t for s in self.slots], goals)
+        return values.numpy()
 
     def _set_goal(self, i: int):
         """Ours: a random SMB entry the agent does not already stand at (R(x_t, m) < tau). The supervised baseline
@@ -336,7 +347,7 @@ class ActorCore:
             s.stats["reward_" + k] += float(r[j])
         return r, reached
 
-    def _chunk_message(self, i: int, last: bool) -> Message:
+    def _chunk_message(self, i: int, last: bool, end_value: float | None = None) -> Message:
         s, e = self.slots[i], self.cfg.env
         arrays = s.out.arrays((e.height, e.width, 3))
         meta = {"run": self.run, "actor": self.id, "episode": s.episode, "chunk": s.chunk, "last": last,
@@ -346,7 +357,7 @@ class ActorCore:
         if last:
             memory = self.agent.memories[i]
             arrays["mem"], arrays["mem_step"] = memory.export()
-            arrays["last_value"] = np.float32(0.0)
+            arrays["last_value"] = np.float32(end_value if end_value is not None else 0.0)
             if s.goal.images:
                 arrays["goal_images"] = np.stack(s.goal.images)
             meta["episode_stats"] = {**s.stats, "coverage_m2": s.truth.coverage.m2, "memory_size": memory.size,

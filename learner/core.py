@@ -98,6 +98,7 @@ class LearnerCore:
         ep["mem_step"] = np.array(last.arrays.get("mem_step", np.zeros(0, np.int64)))
         if "goal_images" in last.arrays:
             ep["goal_images"] = np.array(last.arrays["goal_images"])
+        ep["last_value"] = float(last.arrays.get("last_value", 0.0))
         ep["stats"] = last.meta["episode_stats"]
         return ep
 
@@ -206,7 +207,10 @@ class LearnerCore:
 
     def make_batch(self, eps: list[dict], version: int) -> tuple[dict, int]:
         """Whole episodes -> padded tensors (layout in learner.ppo). Steps from policies older than
-        version - max_policy_lag, and padding, get valid = False. Returns (batch, number of stale steps)."""
+        version - max_policy_lag, and padding, get valid = False. An episode cut by the time limit (its last step not
+        done) has the actor's V(x_T) folded into its last reward, r + gamma V(x_T), and that step marked done: in GAE
+        this is the bootstrapped delta, and padding after it cannot leak in. Returns (batch, number of stale
+        steps)."""
         E, T = len(eps), max(len(e["actions"]) for e in eps)
         J = max(1, max(len(e["mem_step"]) for e in eps))
         w = self.reward_weights(self.stage)
@@ -215,7 +219,7 @@ class LearnerCore:
              "actions": torch.zeros(E, T, dtype=torch.long), "logp": torch.zeros(E, T), "values": torch.zeros(E, T),
              "rewards": torch.zeros(E, T), "dones": torch.ones(E, T, dtype=torch.bool),
              "valid": torch.zeros(E, T, dtype=torch.bool), "t": torch.zeros(E, T, dtype=torch.long),
-             "last_value": torch.zeros(E), "mem": torch.zeros(E, J, e0["mem"].shape[1] if e0["mem"].ndim == 2 else 1),
+             "mem": torch.zeros(E, J, e0["mem"].shape[1] if e0["mem"].ndim == 2 else 1),
              "mem_step": torch.full((E, J), -1, dtype=torch.long)}
         nav = "goal_images" in e0
         if nav:
@@ -231,6 +235,9 @@ class LearnerCore:
             b["values"][i, :n] = torch.from_numpy(e["values"])
             b["rewards"][i, :n] = torch.from_numpy(e["rewards"] @ w)
             b["dones"][i, :n] = torch.from_numpy(e["dones"])
+            if not e["dones"][n - 1]:  # cut by the time limit: bootstrap r + gamma V(x_T), then close the window
+                b["rewards"][i, n - 1] += self.cfg.ppo.gamma * e.get("last_value", 0.0)
+                b["dones"][i, n - 1] = True
             fresh = e["version"] >= version - self.cfg.ppo.max_policy_lag
             stale += int((~fresh).sum())
             b["valid"][i, :n] = torch.from_numpy(fresh)

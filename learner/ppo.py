@@ -3,7 +3,8 @@
 Batch layout (one stage's PPO batch, E episodes of T steps, episodes padded to the same T):
     obs [E, T, H, W, 3] uint8     actions [E, T] int64      logp, values, rewards [E, T] float
     dones [E, T] bool (the step ends an episode or a navigation goal)      valid [E, T] bool (stale/padded: False)
-    t [E, T] int64 (step within the episode, for memory masking)          last_value [E] float (bootstrap)
+    t [E, T] int64 (step within the episode, for memory masking)
+    last_value [E] float, optional (V after step T-1; the learner folds time-limit bootstraps into the last reward)
     mem [E, J, D] float, mem_step [E, J] int64 (-1 pads)  (memory policies)
     goal_images [E, G, H, W, 3] uint8, goal_id [E, T] int64              (navigation policies)
 """
@@ -85,8 +86,8 @@ def policy_forward(policy: nn.Module, mb: dict):
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:
     """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes."""
     with torch.no_grad():
-        adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], batch["last_value"], cfg.gamma,
-                       cfg.gae_lambda)
+        last_value = batch.get("last_value", torch.zeros(batch["rewards"].shape[0]))
+        adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], last_value, cfg.gamma, cfg.gae_lambda)
         v = batch["valid"]
         m = adv[v].mean() if v.any() else adv.mean()
         s = adv[v].std() if v.sum() > 1 else torch.tensor(1.0)

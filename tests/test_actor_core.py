@@ -1,6 +1,7 @@
 """The actor core on its own: stage gating, chunk contents, reward timing, memory carried once per episode."""
 
 import numpy as np
+import pytest
 import torch
 
 from selfnav.actors.core import ActorCore
@@ -41,7 +42,12 @@ def test_explore_chunks_reward_timing_and_memory():
     # the curiosity reward of step t is paid on arriving at x_{t+1}: exactly when an entry was inserted at t + 1
     inserted_at = set(int(s) for s in mem_step[1:])
     assert [t_ for t_ in range(25) if cur[t_] > 0] == sorted(s - 1 for s in inserted_at)
-    assert last.arrays["dones"][-1] and not np.concatenate([c.arrays["dones"] for c in chunks])[:-1].any()
+    # the time limit is not a termination: no step is done, and the last chunk carries V(x_T) to bootstrap from
+    assert not np.concatenate([c.arrays["dones"] for c in chunks]).any()
+    s = core.slots[0]
+    _, v_end = core.agent.policy("explore", [s.obs], [s.t])
+    assert float(last.arrays["last_value"]) == pytest.approx(float(v_end[0]), abs=1e-6)
+    assert float(last.arrays["last_value"]) != 0.0
     stats = last.meta["episode_stats"]
     assert stats["memory_size"] == len(mem_step) and stats["coverage_m2"] >= 1
     for c in chunks:

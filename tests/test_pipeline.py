@@ -73,6 +73,21 @@ def test_policy_lag_masking(tmp_path):
     assert batch["rewards"][0, 0].item() == 1.0  # only the stage's reward source (curiosity) is summed
 
 
+def test_time_limit_bootstraps_from_the_critic(tmp_path):
+    cfg = preset("tiny")
+    cfg.ppo.gamma = 0.5
+    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    core.stage = "explore"
+    cut, ended = _episode([0] * 3), _episode([0] * 3)
+    cut["dones"][:] = False  # ran into the time limit
+    cut["last_value"] = ended["last_value"] = 4.0  # V(x_T) from the actor
+    batch, _ = core.make_batch([cut, ended, _episode([0] * 2)], version=0)
+    # the cut episode's last reward gets gamma V(x_T) = 2; an episode that ended itself does not bootstrap
+    assert batch["rewards"].tolist() == [[1.0, 1.0, 3.0], [1.0, 1.0, 1.0], [1.0, 1.0, 0.0]]
+    assert batch["dones"][:, 2].all() and not batch["dones"][0, :2].any()
+    assert batch["dones"][2, 1]  # a shorter episode closes before its padding
+
+
 def test_resume_restores_counters_and_weights(tmp_path):
     cfg = preset("tiny")
     cfg.stages.explore_updates = 2
