@@ -39,6 +39,24 @@ def standard_error(values) -> float | None:
     return float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else None
 
 
+def seeded_standard_error(per_seed: list) -> float | None:
+    """Standard error of the mean over several training seeds evaluated on the same items (the goals of one eval
+    set, or coverage episodes): sqrt(SE_items^2 + SE_seeds^2), with SE_items over each item's mean across seeds and
+    SE_seeds over the seeds' means, so the error holds both the sampling of goals and the seed-to-seed spread.
+    One seed: the items' error alone. per_seed: one list of per-item values per seed."""
+    per_seed = [np.asarray(v, float) for v in per_seed if len(v)]
+    if len(per_seed) == 1:
+        return standard_error(per_seed[0])
+    if len(per_seed) == 0:
+        return None
+    if len({len(v) for v in per_seed}) == 1:
+        se_items = standard_error(np.mean(per_seed, axis=0))
+    else:  # unpaired items: pool them
+        se_items = standard_error(np.concatenate(per_seed))
+    se_seeds = standard_error([v.mean() for v in per_seed])
+    return float(np.hypot(se_items or 0.0, se_seeds))
+
+
 def breakdown(success, shortest, walked, buckets=DISTANCE_BUCKETS) -> list[dict]:
     """Success and SPL per bucket of start-goal shortest distance, with the histogram count."""
     s, l, d = np.asarray(success, bool), np.asarray(shortest, float), np.asarray(walked, float)

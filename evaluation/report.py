@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from selfnav.agent.config import Config
-from selfnav.evaluation.metrics import breakdown, goal_columns, spl_terms, standard_error
+from selfnav.evaluation.metrics import breakdown, goal_columns, seeded_standard_error, spl_terms
 from selfnav.storage.atomic import atomic_write_text
 
 NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
@@ -84,11 +84,35 @@ def paper_checks(table: dict, coverage: dict, table_se: dict | None = None, cove
     return checks
 
 
+def merge_seeds(per_seed: list[dict]) -> dict:
+    """One method's eval results of several training seeds (the same eval set) as one: SPL, success and coverage
+    averaged over the seeds, every seed's goal records and coverage episodes in seed order (`n_seeds` says how to
+    split them), and each seed's own figures under `seeds`. One seed: its result as it is."""
+    if len(per_seed) == 1:
+        return per_seed[0]
+    out = dict(per_seed[0])
+    for k in ("spl", "success", "coverage_m2"):
+        out[k] = _mean(r.get(k) for r in per_seed)
+    out["goals"] = [g for r in per_seed for g in r.get("goals") or []]
+    out["coverage_m2_episodes"] = [c for r in per_seed for c in r.get("coverage_m2_episodes") or []]
+    out["seeds"] = [{k: r.get(k) for k in ("spl", "success", "coverage_m2")} for r in per_seed]
+    out["n_seeds"] = len(per_seed)
+    return out
+
+
+def _per_seed(res: dict, items: list) -> list[list]:
+    """A merged result's items (goals or coverage episodes), split back into one list per seed."""
+    n = res.get("n_seeds", 1)
+    k = len(items) // n if n else 0
+    return [items[i * k:(i + 1) * k] for i in range(n)] if n > 1 else [items]
+
+
 def _errors(results: dict, houses: list, rows, values) -> dict:
-    """Per method: the standard error per house of values(result) and that of the mean over houses."""
+    """Per method: the standard error per house of values(result) (one list per seed: the error includes the
+    seed-to-seed spread) and that of the mean over houses."""
     out = {}
     for m in rows:
-        per = {h: standard_error(values(results[h][m])) if m in results[h] else None for h in houses}
+        per = {h: seeded_standard_error(values(results[h][m])) if m in results[h] else None for h in houses}
         per["mean"] = (float(np.sqrt(sum(per[h] ** 2 for h in houses))) / len(houses)
                        if all(per[h] is not None for h in houses) else None)
         out[m] = per
@@ -97,8 +121,11 @@ def _errors(results: dict, houses: list, rows, values) -> dict:
 
 def _goal_values(metric: str):
     def values(res):
-        s, l, d = goal_columns(res.get("goals") or [])
-        return [float(x) for x in s] if metric == "success" else spl_terms(s, l, d)
+        out = []
+        for goals in _per_seed(res, res.get("goals") or []):
+            s, l, d = goal_columns(goals)
+            out.append([float(x) for x in s] if metric == "success" else list(spl_terms(s, l, d)))
+        return out
     return values
 
 
@@ -125,13 +152,16 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
                 "continuous (EC)": {"reward": _avg_curve(_curves(out, houses, "ec", "reward/ec")),
                                     "coverage": curves.get("ec", [])}}
     table_se = {metric: _errors(results, houses, NAV_ROWS, _goal_values(metric)) for metric in ("spl", "success")}
-    coverage_se = _errors(results, houses, EXPLORE_ROWS, lambda res: res.get("coverage_m2_episodes") or [])
-    episodes = sorted({len(results[h][m].get("coverage_m2_episodes") or []) for h in houses for m in EXPLORE_ROWS
-                       if m in results[h]})
+    coverage_se = _errors(results, houses, EXPLORE_ROWS,
+                          lambda res: _per_seed(res, res.get("coverage_m2_episodes") or []))
+    episodes = sorted({len(_per_seed(results[h][m], results[h][m].get("coverage_m2_episodes") or [])[0])
+                       for h in houses for m in EXPLORE_ROWS if m in results[h]})
+    seeds = {h: {m: results[h][m]["seeds"] for m in results[h] if "seeds" in results[h][m]} for h in houses}
+    n_seeds = max([1] + [results[h][m].get("n_seeds", 1) for h in houses for m in results[h]])
     st = cfg.stages
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
               "eval_goals": st.eval_goals, "coverage_episodes": episodes, "explore_updates": st.explore_updates,
-              "navigate_updates": st.navigate_updates, "table": table, "table_se": table_se,
+              "navigate_updates": st.navigate_updates, "seeds": n_seeds, "per_seed": seeds, "table": table, "table_se": table_se,
               "coverage_m2": coverage, "coverage_se": coverage_se, "coverage_curves": curves,
               "curve_env_steps": _stage_steps(out, houses), "ablation": ablation,
               "checks": paper_checks(table, coverage, table_se, coverage_se),
@@ -159,11 +189,22 @@ def _markdown(r: dict, figs: list[str]) -> str:
              f"updates per method; coverage is the mean of {'/'.join(map(str, r['coverage_episodes']))} exploration "
              f"episodes of {r['explore_steps']} steps from the entrance. ± is one standard error of the mean, over the "
              "goals (navigation) or the episodes (coverage); a house mean's error combines those of its houses.", ""]
+    if r.get("seeds", 1) > 1:
+        lines[-1:-1] = [f"Every learned method was trained with {r['seeds']} seeds, each evaluated on the same goals; a "
+                        "cell is the mean over seeds, and its error adds the seed-to-seed spread to the goals' "
+                        "(sqrt(SE_goals² + SE_seeds²)).", ""]
     for metric, title in (("spl", "SPL (%)"), ("success", "Success rate (%)")):
         lines += [f"## {title}", "", head.rstrip("\n")]
         for m in NAV_ROWS:
             row, se = r["table"][metric][m], r["table_se"][metric][m]
             lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[k], True, se[k]) for k in [*houses, "mean"]) + " |")
+        lines.append("")
+    if r.get("seeds", 1) > 1:
+        lines += ["## SPL (%) of each seed", "", "| | " + " | ".join(f"house {h}" for h in houses) + " |",
+                  "|---|" + "---|" * len(houses)]
+        for m in NAV_ROWS:
+            cells = [" / ".join(_fmt(s["spl"]) for s in r["per_seed"][h].get(m, [])) or "—" for h in houses]
+            lines.append(f"| {LABELS[m]} | " + " | ".join(cells) + " |")
         lines.append("")
     lines += ["## Exploration coverage (m², after the exploration episode)", "", head.rstrip("\n")]
     for m in EXPLORE_ROWS:

@@ -22,6 +22,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
+from tqdm import tqdm
 
 from selfnav.agent.config import Config
 from selfnav.agent.nets import PolicyCNN, ReachabilityNet
@@ -146,16 +147,15 @@ class SPTMAgent:
         return int(self.rng.choice(3, p=probs / probs.sum()))
 
 
-def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, quiet: bool = True) -> str:
-    """Locomotion network on random walks of the stage-1 size; saves out/sptm.pt (R is copied from the run)."""
-    from tqdm import tqdm
-
+def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, seed: int = 0, quiet: bool = True) -> str:
+    """Locomotion network on random walks of the stage-1 size; saves out/sptm.pt (R is copied from the run). Seed 0
+    walks with the walk seed single-seed reproductions used (777); seed s with 777 + 1009 s."""
     path = os.path.join(out, "sptm.pt")
     if os.path.exists(path):
         return path
     os.makedirs(out, exist_ok=True)
     r = cfg.rnet
-    _, walks = collect_walks(house, cfg, r.n_walks, r.walk_len, seed=777, quiet=quiet)
+    _, walks = collect_walks(house, cfg, r.n_walks, r.walk_len, seed=777 + 1009 * seed, quiet=quiet)
     n_pairs = r.n_walks * r.pairs_per_walk // 2
     with tqdm(total=n_pairs * 2, desc="SPTM locomotion", unit="pair", disable=quiet) as bar:
         loco = train_locomotion(walks, cfg.env.height, cfg.env.width, k_max=r.k, pairs=n_pairs, epochs=2,

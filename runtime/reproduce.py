@@ -13,6 +13,11 @@ that the stage they differ in is compared on the same footing):
     random              uniformly random actions (no training)
 
 Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again.
+
+With --seeds N, every learned method (and SPTM, whose R is ours') is trained N times with run seeds 0..N-1: seed 0
+in house_<h>/<method>, seed s > 0 in house_<h>/seed_<s>/<method>, all evaluated on the house's one eval set; the
+report averages over seeds and its errors include the seed-to-seed spread. Random is evaluated once per seed too
+(its actions drawn with that seed).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import os
 from selfnav.agent.config import Config, apply_overrides, preset as make_preset
 from selfnav.evaluation.agents import PolicyAgent, RandomAgent
 from selfnav.evaluation.graph_fidelity import graph_report
-from selfnav.evaluation.report import write_report
+from selfnav.evaluation.report import merge_seeds, write_report
 from selfnav.evaluation.run_eval import evaluate
 from selfnav.evaluation.sptm import load_sptm, train_sptm_job
 from selfnav.evaluation.timing import PartTimer
@@ -83,8 +88,17 @@ def _flat(d: dict) -> dict:
     return out
 
 
+def seed_folder(folder: str, seed: int) -> str:
+    """Where seed `seed`'s runs of a house live (seed 0 where single-seed reports always had them)."""
+    return folder if seed == 0 else os.path.join(folder, f"seed_{seed}")
+
+
+def _part(name: str, seed: int) -> str:
+    return name if seed == 0 else f"{name} (seed {seed})"
+
+
 def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
-                 extra_overrides: list[str], log, timer: PartTimer | None = None) -> str:
+                 extra_overrides: list[str], log, timer: PartTimer | None = None, seed: int = 0) -> str:
     run = os.path.join(folder, name)
     diff = config_mismatch(run, method_config(base, METHODS[name][0]))
     if diff:  # reusing or resuming it would mix two configs in one report
@@ -93,24 +107,25 @@ def train_method(name: str, base: Config, preset_name: str, house, folder: str, 
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
-    with timer(f"train {name}") if timer else contextlib.nullcontext():
-        _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log)
+    with timer(_part(f"train {name}", seed)) if timer else contextlib.nullcontext():
+        _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log, seed)
     return run
 
 
-def _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log):
+def _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log, seed=0):
     overrides, init = METHODS[name]
     init_arg = None
     if init is not None:
         init_arg = (os.path.join(folder, "ours_dense", "checkpoints", f"{init[0]}.pt"), init[1])
     resume = os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))
-    log(f"{name}: training ({mode}{', resuming' if resume else ''})")
+    log(f"{_part(name, seed)}: training ({mode}{', resuming' if resume else ''})")
     if mode == "debug":
         cfg = method_config(base, overrides)
-        run_debug(cfg, house, run, n_actors=actors, resume=resume, progress=False, quiet=True, init=init_arg)
+        run_debug(cfg, house, run, n_actors=actors, seed=seed, resume=resume, progress=False, quiet=True,
+                  init=init_arg)
     else:
         args = ["--preset", preset_name, "--house", str(house), *extra_overrides, *_override_args(overrides)]
-        rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg)
+        rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg, seed=seed)
         if rc != 0:
             raise RuntimeError(f"{name}: training exited with {rc} (see {run}/log.txt)")
 
@@ -126,8 +141,11 @@ def check_eval_set(folder: str, base: Config) -> str:
     return es_path
 
 
-def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: PartTimer | None = None) -> dict:
-    es_path = check_eval_set(folder, base)
+def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: PartTimer | None = None,
+                   es_path: str | None = None, seed: int = 0) -> dict:
+    """Every method's eval.json in `folder` (made where missing) on the eval set es_path (default folder's);
+    agents draw their actions with `seed`."""
+    es_path = es_path or check_eval_set(folder, base)
     results = {}
     for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
         out = os.path.join(folder, name if name != "random" else "random", "eval.json")
@@ -136,15 +154,15 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: Pa
                 results[name] = json.load(f)
             continue
         if name == "random":
-            agent, cfg = RandomAgent(0), base
+            agent, cfg = RandomAgent(seed), base
         elif name == "sptm":
-            agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt")), base
+            agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt"), seed=seed), base
         else:
-            agent = PolicyAgent.from_run(os.path.join(folder, name))
+            agent = PolicyAgent.from_run(os.path.join(folder, name), seed=seed)
             agent.name, cfg = name, agent.cfg
-        log(f"{name}: evaluating")
+        log(f"{_part(name, seed)}: evaluating")
         # exploration-only runs are measured by coverage alone
-        with timer(f"eval {name}") if timer else contextlib.nullcontext():
+        with timer(_part(f"eval {name}", seed)) if timer else contextlib.nullcontext():
             res = evaluate(agent, cfg, house, es_path, quiet=quiet, navigate=name in NAV_METHODS)
         os.makedirs(os.path.dirname(out), exist_ok=True)
         atomic_write_text(out, json.dumps(res, indent=1))
@@ -167,7 +185,7 @@ def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
 
 
 def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", actors: int = 2,
-              overrides: list[str] | None = None, quiet: bool = False) -> dict:
+              overrides: list[str] | None = None, quiet: bool = False, seeds: int = 1) -> dict:
     os.makedirs(out, exist_ok=True)
     log = make_log(out, quiet)
     base = make_preset(preset_name)
@@ -178,17 +196,20 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
         timer = PartTimer(os.path.join(folder, "timings.json"))
-        check_eval_set(folder, base)  # before hours of training, not after
-        for name in METHODS:
-            train_method(name, base, preset_name, house, folder, mode, actors, overrides or [], log, timer)
-
-        sptm_out = os.path.join(folder, "sptm")
-        if not os.path.exists(os.path.join(sptm_out, "sptm.pt")):
-            log("sptm: training the locomotion network")
-            with timer("train sptm"):
-                train_sptm_job(house, base, os.path.join(folder, "ours_dense", "checkpoints", "stage_explore.pt"),
-                               sptm_out, quiet=quiet)
-        all_results[str(house)] = evaluate_house(folder, house, base, log, quiet, timer)
+        es_path = check_eval_set(folder, base)  # before hours of training, not after
+        per_seed = []
+        for seed in range(seeds):
+            sf = seed_folder(folder, seed)
+            for name in METHODS:
+                train_method(name, base, preset_name, house, sf, mode, actors, overrides or [], log, timer, seed)
+            sptm_out = os.path.join(sf, "sptm")
+            if not os.path.exists(os.path.join(sptm_out, "sptm.pt")):
+                log(f"{_part('sptm', seed)}: training the locomotion network")
+                with timer(_part("train sptm", seed)):
+                    train_sptm_job(house, base, os.path.join(sf, "ours_dense", "checkpoints", "stage_explore.pt"),
+                                   sptm_out, seed=seed, quiet=quiet)
+            per_seed.append(evaluate_house(sf, house, base, log, quiet, timer, es_path, seed))
+        all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
         graphs[str(house)] = memory_graph(folder, log, timer)
         timings[str(house)] = timer.parts
     report = write_report(out, base, all_results, timings, graphs)

@@ -225,8 +225,10 @@ def cmd_reproduce(a) -> int:
 
     torch.set_num_threads(a.threads)
     houses = [h.strip() for h in a.houses.split(",") if h.strip()]
+    if a.seeds < 1:
+        raise SystemExit(f"selfnav reproduce: --seeds must be at least 1, got {a.seeds}")
     try:
-        rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides)
+        rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides, seeds=a.seeds)
     except StaleRunError as e:
         raise SystemExit(f"selfnav reproduce: {e}")
     print(json.dumps({"out": a.out, "spl_mean": {m: v["mean"] for m, v in rep["table"]["spl"].items()},
@@ -382,6 +384,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--mode", choices=("zenoh", "debug"), default="zenoh",
                     help="train each method as learner + actors over Zenoh (default) or in one process")
     rp.add_argument("--actors", type=int, default=2, help="actor processes per training run (default 2)")
+    rp.add_argument("--seeds", type=int, default=1, help="train every learned method with run seeds 0..N-1 (default "
+                    "1); the report averages them, its errors include the seed-to-seed spread")
     rp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                     help="override one config field for every method (repeatable)")
     rp.add_argument("--threads", type=int, default=2, help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")

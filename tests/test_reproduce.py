@@ -48,6 +48,19 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
         reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True, overrides=["stages.eval_goals=4"])
     assert os.path.getmtime(os.path.join(out, "house_1", "ours_dense", "checkpoints", "final.pt")) == before
     assert json.load(open(os.path.join(out, "report.json")))["table"] == rep["table"]
+    # --seeds 2: seed 0 reused, seed 1 trained beside it; each cell the mean of the seeds, on the same eval set
+    two = reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True, seeds=2)
+    assert os.path.getmtime(os.path.join(out, "house_1", "ours_dense", "checkpoints", "final.pt")) == before
+    for m in METHODS:
+        assert os.path.exists(os.path.join(out, "house_1", "seed_1", m, "checkpoints", "final.pt"))
+    assert two["seeds"] == 2
+    seed1 = json.load(open(os.path.join(out, "house_1", "seed_1", "ours_dense", "eval.json")))
+    assert two["table"]["spl"]["ours_dense"]["1"] == pytest.approx((rep["table"]["spl"]["ours_dense"]["1"] +
+                                                                     seed1["spl"]) / 2)
+    assert [s["spl"] for s in two["per_seed"]["1"]["ours_dense"]] == [rep["table"]["spl"]["ours_dense"]["1"],
+                                                                      seed1["spl"]]
+    assert "train ours_dense (seed 1)" in two["timings_s"]["1"]
+    assert "SPL (%) of each seed" in open(os.path.join(out, "report.md")).read()
 
 
 def test_paper_checks_hand_made():
@@ -128,3 +141,14 @@ def test_corrupt_timings_file_is_named(tmp_path):
     (tmp_path / "timings.json").write_text('["train x"]')
     with pytest.raises(ValueError, match="expected an object of seconds"):
         PartTimer(str(tmp_path / "timings.json"))
+
+
+def test_seeded_standard_error_hand_worked():
+    from selfnav.evaluation.metrics import seeded_standard_error, standard_error
+
+    # two seeds on the same two goals: goal means 0.5, 1 -> SE_goals 0.25; seed means 0.5, 1 -> SE_seeds 0.25
+    assert seeded_standard_error([[0.0, 1.0], [1.0, 1.0]]) == pytest.approx(np.hypot(0.25, 0.25))
+    # one seed: the goals' error alone
+    assert seeded_standard_error([[0.0, 1.0, 1.0]]) == pytest.approx(standard_error([0.0, 1.0, 1.0]))
+    # seeds that agree on every goal add nothing to the goals' error
+    assert seeded_standard_error([[0.0, 1.0], [0.0, 1.0]]) == pytest.approx(0.5)
