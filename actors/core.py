@@ -222,7 +222,7 @@ class ActorCore:
         s.truth.coverage.visit(s.env.unwrapped.state)
         s.goal = _Goal()
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}
-        s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0)
+        s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0, reached_true_m=0.0, reached_within_1m=0)
         s.out = _Outbox()
 
     def _observe(self, envs: list[int]) -> list[MemoryStep]:
@@ -343,6 +343,9 @@ class ActorCore:
             # ours decides it has arrived by R; the supervised baseline by the true distance it is trained on
             reached = (true_d < 1.0) if self.cfg.stages.nav_goals == "evalset" else r[src["sparse_nav"]] > 0
             s.stats["goals_reached"] += int(reached)
+            if reached:  # how far from the goal the agent really was when it decided it had arrived
+                s.stats["reached_true_m"] += float(min(true_d, 100.0))
+                s.stats["reached_within_1m"] += int(true_d < 1.0)
         for k, j in src.items():
             s.stats["reward_" + k] += float(r[j])
         return r, reached

@@ -158,6 +158,10 @@ class LearnerCore:
             vals = [e["stats"].get(k) for e in eps if k in e["stats"]]
             if vals:
                 row[f"episode/{k}"] = float(np.mean(vals))
+        arrived = sum(e["stats"].get("goals_reached", 0) for e in eps)
+        if arrived:  # the true distance at the agent's own "reached" (ground truth, for people only)
+            row["episode/reached_true_m"] = sum(e["stats"].get("reached_true_m", 0.0) for e in eps) / arrived
+            row["episode/reached_within_1m"] = sum(e["stats"].get("reached_within_1m", 0) for e in eps) / arrived
         for src in REWARD_SOURCES:
             row[f"reward/{src}"] = float(np.mean([e["stats"].get("reward_" + src, 0.0) for e in eps]))
         self._record(row)

@@ -140,6 +140,39 @@ def label_ceiling(env, walks, pairs: np.ndarray) -> dict:
     return {"pair_accuracy": best[0], "distance_m": best[1]}
 
 
+REACH_BUCKETS_M = (0.0, 1.0, 2.0, 3.0, 5.0, float("inf"))
+REACH_THRESHOLDS = (0.5, 0.7, 0.9, 0.95)
+
+
+def reach_by_distance(net, env, walks, frames: np.ndarray, rng, anchors: int = 60, per_anchor: int = 300,
+                      thresholds=REACH_THRESHOLDS, buckets=REACH_BUCKETS_M) -> dict:
+    """How often R(x, x*) > thr fires when x is d metres (geodesic) from where x* was taken, per distance bucket:
+    the navigation stage's "reached" (R > tau) against evaluation's (d <= 1 m). Random frame pairs of fresh walks,
+    `per_anchor` partners for each of `anchors` anchors."""
+    geo = env.unwrapped.geometry
+    nodes = walk_nodes(geo, walks)
+    on = np.flatnonzero(nodes >= 0)
+    rows, dist = [], []
+    for a in rng.choice(on, size=min(anchors, len(on)), replace=False):
+        field = geo.distance_field(int(nodes[a]))
+        js = rng.choice(on, size=min(per_anchor, len(on)), replace=False)
+        rows += [(a, int(j)) for j in js]
+        dist.append(field[nodes[js]])
+    pairs, d = np.array(rows, np.int64), np.concatenate(dist)
+    keep = np.isfinite(d)
+    p = predict_pairs(net, frames, pairs[keep])
+    d = d[keep]
+    out = {"buckets": [], "thresholds": list(thresholds)}
+    for lo, hi in zip(buckets[:-1], buckets[1:]):
+        m = (d >= lo) & (d < hi)
+        out["buckets"].append({"from_m": lo, "to_m": hi if np.isfinite(hi) else None, "n": int(m.sum()),
+                               "fires": {str(t): float((p[m] > t).mean()) if m.any() else None for t in thresholds}})
+    # among the pairs where R fires, the share truly within 1 m (on this mix of distances)
+    out["within_1m_when_fired"] = {str(t): float((d[p > t] < 1.0).mean()) if (p > t).any() else None
+                                   for t in thresholds}
+    return out
+
+
 def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | None = None,
              n_pairs: int = 4000, quiet: bool = False) -> dict:
     """pair_accuracy and roc_auc on temporally labelled pairs from fresh random walks, and the same two on pairs
@@ -156,6 +189,7 @@ def eval_job(folder: str, seed: int = 12345, n_walks: int = 2, walk_len: int | N
     out["temporal"]["label_ceiling"] = label_ceiling(env, walks, pairs)
     gp = geodesic_pairs(env, walks, rng, n_pairs)
     out["geodesic"] = pair_metrics(predict_pairs(net, frames, gp), gp[:, 2]) if len(gp) else {"n_pairs": 0}
+    out["reach_by_distance"] = reach_by_distance(net, env, walks, frames, rng)
     out["pair_accuracy"] = out["temporal"]["pair_accuracy"]
     out["roc_auc"] = out["temporal"]["roc_auc"]
     atomic_write_text(os.path.join(folder, "rnet_eval.json"), json.dumps(out, indent=1))
@@ -172,4 +206,12 @@ def format_eval(res: dict) -> str:
     if g.get("n_pairs"):
         lines.append(f"geodesic pairs: accuracy {g['pair_accuracy']:.3f}  roc_auc {g['roc_auc']:.3f}  "
                      f"(n={g['n_pairs']})")
+    rb = res.get("reach_by_distance")
+    if rb:
+        lines.append("R(x, x*) > thr fires, by geodesic distance of x from x*: " + ", ".join(
+            f"thr {t}" for t in rb["thresholds"]))
+        for b in rb["buckets"]:
+            span = f"{b['from_m']:g}-{'' if b['to_m'] is None else format(b['to_m'], 'g')} m"
+            lines.append(f"  {span:>8} (n={b['n']:5d}): " + "  ".join(
+                "—" if v is None else f"{v:.2f}" for v in b["fires"].values()))
     return "\n".join(lines)

@@ -54,10 +54,11 @@ def test_explore_chunks_reward_timing_and_memory():
         decode(encode(c))  # every chunk is a valid wire message
 
 
-def test_oracle_goals_reached_counts_goals_not_steps():
-    """An agent that turns in place on its goal is within 1 m at every navigation step: one goal, one arrival."""
+def _navigate_on_the_goal(tau: float):
+    """A navigation episode of an agent that turns in place, its every goal set where it stands; R says "reached"
+    never (tau near 1) or always (tau near 0). Returns the episode's stats."""
     cfg = preset("tiny")
-    cfg.memory.tau = 0.999999  # R never says "reached", so the goal is never switched
+    cfg.memory.tau = tau
     core = ActorCore(cfg, 1, "r", "a0", seed=0)
     core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
     models = build_models(cfg)
@@ -67,7 +68,7 @@ def test_oracle_goals_reached_counts_goals_not_steps():
     for name in ("rnet", "explore", "navigate"):
         core.apply(_weights(models, name))
 
-    def goal_here(i):  # the goal is where the agent stands
+    def goal_here(i):
         s = core.slots[i]
         s.goal.index, s.goal.node, s.goal.key = 0, None, core.agent.memories[i].keys[0]
         s.goal.images.append(s.obs.copy())
@@ -78,6 +79,18 @@ def test_oracle_goals_reached_counts_goals_not_steps():
     chunks = []
     while not chunks or not chunks[-1].meta["last"]:
         chunks += core.collect()
-    stats = chunks[-1].meta["episode_stats"]
+    return chunks[-1].meta["episode_stats"], cfg
+
+
+def test_oracle_goals_reached_counts_goals_not_steps():
+    """An agent that turns in place on its goal is within 1 m at every navigation step: one goal, one arrival."""
+    stats, cfg = _navigate_on_the_goal(tau=0.999999)  # R never says "reached", so the goal is never switched
     assert stats["goals_set"] == 1 and stats["goals_reached"] == 0
     assert stats["oracle_goals_reached"] == 1  # counting steps would give cfg.stages.nav_steps (30)
+
+
+def test_the_true_distance_of_each_reached_is_recorded():
+    stats, cfg = _navigate_on_the_goal(tau=1e-6)  # R says "reached" at every step: a new goal each step
+    assert stats["goals_reached"] == cfg.stages.nav_steps == stats["goals_set"]  # the last arrival ends the episode
+    assert stats["reached_within_1m"] == stats["goals_reached"] and stats["reached_true_m"] == 0.0
+    assert stats["oracle_goals_reached"] == stats["goals_reached"]  # each goal counted once

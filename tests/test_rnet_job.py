@@ -42,5 +42,10 @@ def test_rnet_eval_reads_the_r_of_a_training_run(tmp_path):
     r = selfnav("rnet", "eval", str(tmp_path / "t"), "--json")
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "t" / "rnet_eval.json").exists()
+    rb = json.loads(r.stdout)["reach_by_distance"]
+    assert [b["from_m"] for b in rb["buckets"]] == [0.0, 1.0, 2.0, 3.0, 5.0] and sum(b["n"] for b in rb["buckets"])
+    for b in rb["buckets"]:  # a stricter threshold never fires more often
+        fires = [v for v in b["fires"].values() if v is not None]
+        assert all(0 <= v <= 1 for v in fires) and fires == sorted(fires, reverse=True)
     r = selfnav("rnet", "eval", str(tmp_path / "nothing"))
     assert r.returncode != 0 and "config.json" in r.stderr
