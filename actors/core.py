@@ -37,6 +37,8 @@ class _Taken(NamedTuple):
     logp: float
     value: float
     t: int
+    feat: np.ndarray
+    """g(x_t)."""
 
 
 @dataclass
@@ -50,6 +52,8 @@ class _Goal:
     """R's memory-side key of the goal view, for the sparse reward R(x_t, x*) > tau."""
     images: list = field(default_factory=list)
     """Every goal view of this episode, in order (sent with the episode's last chunk)."""
+    feats: list = field(default_factory=list)
+    """g of each goal view, in the same order (for policies that see g)."""
     dense: DenseNavTracker = field(default_factory=DenseNavTracker)
 
 
@@ -70,7 +74,7 @@ class _Truth:
 class _Outbox:
     """The chunk being filled, one list per wire array (`protocol.schema.TRAJ_ARRAYS`)."""
 
-    FIELDS = ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id", "pose")
+    FIELDS = ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id", "pose", "feat")
 
     def __init__(self):
         self.rows = {k: [] for k in self.FIELDS}
@@ -82,7 +86,7 @@ class _Outbox:
         for k in self.FIELDS:
             self.rows[k].append(row[k])
 
-    def arrays(self, obs_shape: tuple[int, int, int]) -> dict[str, np.ndarray]:
+    def arrays(self, obs_shape: tuple[int, int, int], feat_dim: int) -> dict[str, np.ndarray]:
         b, T = self.rows, len(self)
         return {
             "obs": np.stack(b["obs"]) if T else np.zeros((0, *obs_shape), np.uint8),
@@ -92,6 +96,7 @@ class _Outbox:
             "dones": np.asarray(b["dones"], bool), "t": np.asarray(b["t"], np.int64),
             "goal_id": np.asarray(b["goal_id"], np.int64),
             "pose": np.stack(b["pose"]) if T else np.zeros((0, 4)),
+            "feat": np.stack(b["feat"]).astype(np.float32) if T else np.zeros((0, feat_dim), np.float32),
         }
 
 
@@ -250,15 +255,17 @@ class ActorCore:
                 for i, s in enumerate(self.slots):
                     if s.goal.index is None:
                         self._set_goal(i)
-            goals = [s.goal.images[-1] for s in self.slots] if nav_phase else None
+            goals, goal_feats = self._goals() if nav_phase else (None, None)
+            feats = [self.agent.g[i].numpy().copy() for i in range(len(self.slots))]  # g(x_t), sent with the step
             logits, values = self.agent.policy("navigate" if nav_phase else "explore",
-                                               [s.obs for s in self.slots], [s.t for s in self.slots], goals)
+                                               [s.obs for s in self.slots], [s.t for s in self.slots], goals,
+                                               goal_feats)
             dist = torch.distributions.Categorical(logits=logits)
             actions = dist.sample()
             logps = dist.log_prob(actions)
             for i, s in enumerate(self.slots):
                 a = int(actions[i])
-                s.taken = _Taken(s.obs, a, float(logps[i]), float(values[i]), s.t)
+                s.taken = _Taken(s.obs, a, float(logps[i]), float(values[i]), s.t, feats[i])
                 s.obs, _, _, _, s.info = s.env.step(a)
                 s.t += 1
                 state = s.env.unwrapped.state
@@ -271,7 +278,8 @@ class ActorCore:
                     # done: the step ended the task (a goal reached); the time limit is not a termination
                     s.out.append(obs=k.obs, actions=k.action, logp=k.logp, values=k.value, rewards=rewards,
                                  dones=reached, t=k.t,
-                                 goal_id=len(s.goal.images) - 1 if nav_phase else -1, pose=np.asarray(s.info["pose"]))
+                                 goal_id=len(s.goal.images) - 1 if nav_phase else -1, pose=np.asarray(s.info["pose"]),
+                                 feat=k.feat)
                 if reached:
                     s.goal.index = None  # the next step sets a new goal
             self.steps_done += len(self.slots)
@@ -281,13 +289,17 @@ class ActorCore:
         return [self._chunk_message(i, last=s.t >= ep_len, end_value=None if end_values is None else end_values[i])
                 for i, s in enumerate(self.slots) if len(s.out) or s.t >= ep_len]
 
+    def _goals(self) -> tuple[list[np.ndarray], torch.Tensor]:
+        """Every env's current goal view and its g: [E] views, [E, D]."""
+        return [s.goal.images[-1] for s in self.slots], torch.stack([s.goal.feats[-1] for s in self.slots])
+
     def _end_values(self) -> np.ndarray:
         """V(x_T) of every env at the time limit: an episode cut by time is not over, so the learner bootstraps
         its last step from the critic (an episode that ended on a goal does not use it)."""
         nav = self.stage == "navigate"
-        goals = [s.goal.images[-1] for s in self.slots] if nav else None
+        goals, goal_feats = self._goals() if nav else (None, None)
         _, values = self.agent.policy("navigate" if nav else "explore", [s.obs for s in self.slots],
-                                      [s.t for s in self.slots], goals)
+                                      [s.t for s in self.slots], goals, goal_feats)
         return values.numpy()
 
     def _set_goal(self, i: int):
@@ -300,14 +312,16 @@ class ActorCore:
             k = int(self.rng.integers(len(es)))
             view = es.views[k]
             goal.index, goal.node, s.truth.goal_state = k, None, es.states[k]
-            goal.key = rnet.memory_key(rnet.embed(torch.from_numpy(view)[None]))[0]
+            feat = self.agent.embed([view])[0]
+            goal.key = rnet.memory_key(feat[None])[0]
         else:
             probs = memory.reach_probs(self.agent.g[i]).numpy()
             far = np.flatnonzero(probs < self.cfg.memory.tau)
             j = int(self.rng.choice(far if len(far) else np.arange(memory.size)))
-            view = memory.obs[j]
+            view, feat = memory.obs[j], memory.feats[j]
             goal.index, goal.node, s.truth.goal_state, goal.key = j, j, s.truth.mem_states[j], memory.keys[j]
         goal.images.append(view.copy())
+        goal.feats.append(feat.clone())
         s.truth.goal_arrived = False
         goal.dense.reset()
         if goal.node is not None:
@@ -334,7 +348,7 @@ class ActorCore:
             r[src["sparse_nav"]] = sparse_nav_reward(p_goal, m.tau, m.beta_nav)
             if s.goal.node is not None:
                 length = self.agent.memories[i].graph.shortest_path_length(ms.closest, s.goal.node)
-                r[src["dense_nav"]] = s.goal.dense(length)
+                r[src["dense_nav"]] = m.beta_dense * s.goal.dense(length)
             true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
             r[src["oracle_goal"]] = oracle_goal_reward(true_d)
             if true_d < 1.0 and not s.truth.goal_arrived:
@@ -352,7 +366,7 @@ class ActorCore:
 
     def _chunk_message(self, i: int, last: bool, end_value: float | None = None) -> Message:
         s, e = self.slots[i], self.cfg.env
-        arrays = s.out.arrays((e.height, e.width, 3))
+        arrays = s.out.arrays((e.height, e.width, 3), self.models["rnet"].feat_dim)
         meta = {"run": self.run, "actor": self.id, "episode": s.episode, "chunk": s.chunk, "last": last,
                 "stage": self.stage, "policy_version": self.versions["navigate" if self.stage == "navigate" else
                                                                      "explore"],
@@ -363,6 +377,7 @@ class ActorCore:
             arrays["last_value"] = np.float32(end_value if end_value is not None else 0.0)
             if s.goal.images:
                 arrays["goal_images"] = np.stack(s.goal.images)
+                arrays["goal_feats"] = torch.stack(s.goal.feats).numpy()
             meta["episode_stats"] = {**s.stats, "coverage_m2": s.truth.coverage.m2, "memory_size": memory.size,
                                      "graph_edges": len(memory.graph.edges()), "steps": s.t}
         s.chunk += 1

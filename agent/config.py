@@ -81,6 +81,9 @@ class MemoryConfig:
     """Episodic Curiosity's beta in alpha * (beta - s) (the continuous baseline)."""
     beta_nav: float = 1.0
     """Sparse navigation reward when R(x_t, x*) > tau."""
+    beta_dense: float = 1.0
+    """Scale of the dense navigation reward (eq. 7 pays one per memory-graph edge of progress; the paper states no
+    scale: 1.0). A knob for this scale's coarse graphs, where a goal pays several edges against beta_nav's one."""
 
 
 @dataclass
@@ -96,6 +99,9 @@ class PolicyConfig:
     dropout: float = 0.1
     max_age: int = 1000
     """Temporal position embeddings cover ages 0..max_age steps (older entries share the last one)."""
+    see_g: bool = False
+    """The policies also see g(x_t), and g(x*) when navigating: the frozen stage-1 features beside their CNN's.
+    The paper's policies see g only through the SMB (False); a deviation for presets that choose it."""
 
 
 @dataclass
@@ -185,6 +191,8 @@ class Config:
             errs.append(f"env.n_floors must be 1 or 2, got {e.n_floors}")
         if not 0 < m.tau < 1:
             errs.append(f"memory.tau must be in (0, 1), got {m.tau}")
+        if m.beta_dense < 0:
+            errs.append(f"memory.beta_dense must be at least 0, got {m.beta_dense}")
         if m.capacity < 2:
             errs.append(f"memory.capacity must be at least 2, got {m.capacity}")
         if r.k < 1 or r.gamma < 1:

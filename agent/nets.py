@@ -168,26 +168,39 @@ class MemoryTransformer(nn.Module):
         return self.ln2(e + self.drop(self.mlp(e)))
 
 
+def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None) -> torch.Tensor:
+    """c_t of eqs. 2 and 7: CNN(x_t), or [CNN(x_t), CNN(x*)] with a goal; with g features, each CNN output is
+    followed by its view's g: [CNN(x_t), g(x_t), CNN(x*), g(x*)]. obs, goal [E, T, H, W, 3] -> [E*T, C]."""
+    parts = [cnn(obs.flatten(0, 1))]
+    if feat is not None:
+        parts.append(feat.flatten(0, 1))
+    if goal is not None:
+        parts.append(cnn(goal.flatten(0, 1)))
+        if goal_feat is not None:
+            parts.append(goal_feat.flatten(0, 1))
+    return torch.cat(parts, -1) if len(parts) > 1 else parts[0]
+
+
 class SMBPolicy(nn.Module):
     """Exploration (goal=False) or navigation (goal=True) policy: CNN features of x_t (and of the goal x*),
     a Transformer layer over the SMB, then linear policy logits and value (paper eqs. 2 and 5)."""
 
     def __init__(self, cnn: PolicyCNN, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float,
-                 max_age: int, goal: bool, n_actions: int = 3):
+                 max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0):
         super().__init__()
-        self.cnn, self.goal = cnn, goal
-        self.c_in = nn.Linear(cnn.out_dim * (2 if goal else 1), d_model)
+        self.cnn, self.goal, self.g_dim = cnn, goal, g_dim
+        self.c_in = nn.Linear((cnn.out_dim + g_dim) * (2 if goal else 1), d_model)
         self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age)
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
-    def forward(self, obs, t, mem, mem_step, goal=None):
-        """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3].
-        Returns logits [E, T, A] and value [E, T]."""
+    def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None):
+        """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3];
+        with g_dim, feat [E, T, g_dim] = g(x_t) and goal_feat [E, T, g_dim] = g(x*). Returns logits [E, T, A] and
+        value [E, T]."""
         E, T = obs.shape[:2]
-        c = self.cnn(obs.flatten(0, 1))  # [E*T, C]
-        if self.goal:
-            c = torch.cat([c, self.cnn(goal.flatten(0, 1))], -1)
+        c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
+                         goal_feat if self.g_dim else None)
         c = self.c_in(c).view(E, T, -1)
         h = self.att(c, mem, mem_step, t)
         return self.pi(h), self.v(h).squeeze(-1)
@@ -197,18 +210,17 @@ class FeedForwardPolicy(nn.Module):
     """No memory: policy and value on c_t alone (the EC baseline and the no-memory ablation), or on
     [CNN(x_t), CNN(x*)] (goal=True: the supervised navigation baseline)."""
 
-    def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3):
+    def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3, g_dim: int = 0):
         super().__init__()
-        self.cnn, self.goal = cnn, goal
-        self.body = nn.Sequential(nn.Linear(cnn.out_dim * (2 if goal else 1), d_model), nn.ReLU())
+        self.cnn, self.goal, self.g_dim = cnn, goal, g_dim
+        self.body = nn.Sequential(nn.Linear((cnn.out_dim + g_dim) * (2 if goal else 1), d_model), nn.ReLU())
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
-    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None):
+    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None):
         E, T = obs.shape[:2]
-        c = self.cnn(obs.flatten(0, 1))
-        if self.goal:
-            c = torch.cat([c, self.cnn(goal.flatten(0, 1))], -1)
+        c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
+                         goal_feat if self.g_dim else None)
         h = self.body(c).view(E, T, -1)
         return self.pi(h), self.v(h).squeeze(-1)
 
@@ -217,8 +229,10 @@ def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     """kind: 'explore' | 'navigate' (SMB attention), 'explore_nomem' | 'navigate_ff' (feed-forward)."""
     pc, ec = cfg.policy, cfg.env
     cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides)
+    g_dim = mem_dim if pc.see_g else 0  # the SMB holds g features: their size is g's
     if kind in ("explore", "navigate"):
-        return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate")
+        return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate",
+                         g_dim=g_dim)
     if kind in ("explore_nomem", "navigate_ff"):
-        return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff")
+        return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff", g_dim=g_dim)
     raise ValueError(f"unknown policy kind {kind!r}")

@@ -44,13 +44,24 @@ class AgentStep:
         return steps
 
     @torch.no_grad()
-    def policy(self, name: str, views: list[np.ndarray], t: list[int],
-               goals: list[np.ndarray] | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-        """Policy `name` ("explore" or "navigate") on every env's view x_t at step t and its memory (padded), with
-        the goal views when navigating: logits [E, A] and values [E]."""
+    def embed(self, views: list[np.ndarray]) -> torch.Tensor:
+        """g of views that are not observations (goal views): [N, H, W, 3] -> [N, D]."""
+        return self.models["rnet"].embed(torch.from_numpy(np.stack(views)))
+
+    @torch.no_grad()
+    def policy(self, name: str, views: list[np.ndarray], t: list[int], goals: list[np.ndarray] | None = None,
+               goal_feats: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Policy `name` ("explore" or "navigate") on every env's view x_t at step t (observed last) and its
+        memory (padded), with the goal views when navigating: logits [E, A] and values [E]. A policy that sees g
+        gets g(x_t) from the observation and g(x*) from goal_feats [E, D] (embedded here when not given)."""
         obs = torch.from_numpy(np.stack(views))[:, None]  # [E, 1, H, W, 3]: one step per env
         steps = torch.tensor(t, dtype=torch.long)[:, None]  # [E, 1]
         mem, mem_step = memory_batch(self.memories)
         goal = None if goals is None else torch.from_numpy(np.stack(goals))[:, None]  # [E, 1, H, W, 3]
-        logits, values = self.models[name](obs, steps, mem, mem_step, goal)
+        policy, feat, goal_feat = self.models[name], None, None
+        if getattr(policy, "g_dim", 0):
+            feat = torch.stack(self.g)[:, None]  # [E, 1, D]
+            if goals is not None:
+                goal_feat = (self.embed(goals) if goal_feats is None else goal_feats)[:, None]
+        logits, values = policy(obs, steps, mem, mem_step, goal, feat, goal_feat)
         return logits[:, 0], values[:, 0]

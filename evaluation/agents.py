@@ -42,6 +42,7 @@ class PolicyAgent:
         for m in models.values():
             m.eval()
         self.step = AgentStep(models, cfg, 1)
+        self._goal = None  # (goal view, its g) of the current goal
         self.gen = torch.Generator().manual_seed(seed)
 
     @staticmethod
@@ -66,8 +67,15 @@ class PolicyAgent:
     @torch.no_grad()
     def act(self, obs, t, goal_view=None) -> int:
         self.step.observe([obs], [t])
-        goals = None if goal_view is None else [goal_view]
-        logits, _ = self.step.policy("navigate" if goal_view is not None else "explore", [obs], [t], goals)
+        goals = goal_feats = None
+        if goal_view is not None:
+            goals = [goal_view]
+            if getattr(self.models["navigate"], "g_dim", 0):
+                if self._goal is None or self._goal[0] is not goal_view:  # g(x*) once per goal
+                    self._goal = (goal_view, self.step.embed(goals))
+                goal_feats = self._goal[1]
+        logits, _ = self.step.policy("navigate" if goal_view is not None else "explore", [obs], [t], goals,
+                                     goal_feats)
         if self.greedy:
             return int(logits[0].argmax())
         return int(torch.multinomial(torch.softmax(logits[0], -1), 1, generator=self.gen))

@@ -93,11 +93,15 @@ class LearnerCore:
         cat = lambda k: np.concatenate([np.asarray(c.arrays[k]) for c in chunks])  # noqa: E731
         last = chunks[-1]
         ep = {k: cat(k) for k in ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id")}
+        if all("feat" in c.arrays for c in chunks):
+            ep["feat"] = cat("feat")
         ep["version"] = np.concatenate([np.full(len(c.arrays["actions"]), c.meta["policy_version"]) for c in chunks])
         ep["mem"] = np.array(last.arrays.get("mem", np.zeros((0, self.models["rnet"].feat_dim), np.float32)))
         ep["mem_step"] = np.array(last.arrays.get("mem_step", np.zeros(0, np.int64)))
         if "goal_images" in last.arrays:
             ep["goal_images"] = np.array(last.arrays["goal_images"])
+        if "goal_feats" in last.arrays:
+            ep["goal_feats"] = np.array(last.arrays["goal_feats"])
         ep["last_value"] = float(last.arrays.get("last_value", 0.0))
         ep["stats"] = last.meta["episode_stats"]
         return ep
@@ -226,10 +230,16 @@ class LearnerCore:
              "mem": torch.zeros(E, J, e0["mem"].shape[1] if e0["mem"].ndim == 2 else 1),
              "mem_step": torch.full((E, J), -1, dtype=torch.long)}
         nav = "goal_images" in e0
+        # g features for policies that see them (policy.see_g): every step's g(x_t), every goal's g(x*)
+        feats = self.cfg.policy.see_g and all("feat" in e for e in eps)
+        if feats:
+            b["feat"] = torch.zeros(E, T, e0["feat"].shape[1])
         if nav:
             G = max(len(e["goal_images"]) for e in eps)
             b["goal_images"] = torch.zeros((E, G, *e0["goal_images"].shape[1:]), dtype=torch.uint8)
             b["goal_id"] = torch.zeros(E, T, dtype=torch.long)
+            if feats:
+                b["goal_feats"] = torch.zeros(E, G, e0["feat"].shape[1])
         stale = 0
         for i, e in enumerate(eps):
             n, j = len(e["actions"]), len(e["mem_step"])
@@ -249,9 +259,13 @@ class LearnerCore:
             if j:
                 b["mem"][i, :j] = torch.from_numpy(e["mem"])
                 b["mem_step"][i, :j] = torch.from_numpy(e["mem_step"])
+            if feats:
+                b["feat"][i, :n] = torch.from_numpy(e["feat"])
             if nav:
                 g = len(e["goal_images"])
                 b["goal_images"][i, :g] = torch.from_numpy(e["goal_images"])
+                if feats:
+                    b["goal_feats"][i, :g] = torch.from_numpy(e["goal_feats"])
                 b["goal_id"][i, :n] = torch.from_numpy(np.maximum(e["goal_id"], 0))
         return b, stale
 

@@ -7,6 +7,7 @@ Batch layout (one stage's PPO batch, E episodes of T steps, episodes padded to t
     last_value [E] float, optional (V after step T-1; the learner folds time-limit bootstraps into the last reward)
     mem [E, J, D] float, mem_step [E, J] int64 (-1 pads)  (memory policies)
     goal_images [E, G, H, W, 3] uint8, goal_id [E, T] int64              (navigation policies)
+    feat [E, T, D], goal_feats [E, G, D] float: g(x_t) and g(x*)          (policies that see g)
 """
 
 from __future__ import annotations
@@ -76,11 +77,14 @@ def _select(batch: dict, idx: torch.Tensor) -> dict:
 
 def policy_forward(policy: nn.Module, mb: dict):
     """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes."""
-    goal = None
+    goal = goal_feat = None
     if "goal_images" in mb:
         E, T = mb["goal_id"].shape
-        goal = mb["goal_images"][torch.arange(E)[:, None], mb["goal_id"]]  # [E, G, ...] -> [E, T, ...]
-    return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), goal)
+        rows = torch.arange(E)[:, None]
+        goal = mb["goal_images"][rows, mb["goal_id"]]  # [E, G, ...] -> [E, T, ...]
+        if "goal_feats" in mb:
+            goal_feat = mb["goal_feats"][rows, mb["goal_id"]]  # [E, G, D] -> [E, T, D]
+    return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), goal, mb.get("feat"), goal_feat)
 
 
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:

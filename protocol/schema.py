@@ -26,10 +26,12 @@ TRAJ_ARRAYS = {
     "t": ("int64", ("T",), True),
     "goal_id": ("int64", ("T",), False),
     "pose": ("float64", ("T", 4), True),  # ground truth x, y, z, yaw: metrics and dashboards only
+    "feat": ("float32", ("T", "D"), False),  # g(x_t), for policies that see g (policy.see_g)
     # on the last chunk of an episode only:
     "mem": ("float32", ("J", "D"), False),
     "mem_step": ("int64", ("J",), False),
     "goal_images": ("uint8", ("G", "H", "W", 3), False),
+    "goal_feats": ("float32", ("G", "D"), False),  # g(x*) of each goal view (policy.see_g)
     "last_value": ("float32", (), False),
 }
 

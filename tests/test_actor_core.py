@@ -72,6 +72,7 @@ def _navigate_on_the_goal(tau: float):
         s = core.slots[i]
         s.goal.index, s.goal.node, s.goal.key = 0, None, core.agent.memories[i].keys[0]
         s.goal.images.append(s.obs.copy())
+        s.goal.feats.append(core.agent.g[i].clone())
         s.truth.goal_state, s.truth.goal_arrived = s.env.unwrapped.state, False
         s.stats["goals_set"] += 1
 

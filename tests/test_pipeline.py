@@ -41,6 +41,38 @@ def test_debug_mode_runs_all_three_stages(tmp_path):
     assert json.loads((tmp_path / "config.json").read_text())["preset"] == "tiny"
 
 
+def test_policies_that_see_g_train_and_act(tmp_path):
+    """policy.see_g: g(x_t) and g(x*) reach the policies in the actor, on the wire, in the batch and in evaluation."""
+    from selfnav.evaluation.agents import PolicyAgent
+    from selfnav.evaluation.run_eval import evaluate
+
+    cfg = preset("tiny")
+    cfg.policy.see_g = True
+    seen = []
+
+    def record(core):  # look at the last batch's inputs as the learner sees them
+        eps = core.episodes
+        if eps and "goal_images" in eps[0]:
+            seen.append((eps[0]["feat"].shape, eps[0]["goal_feats"].shape))
+        return False
+
+    core = run_debug(cfg, 1, str(tmp_path / "run"), n_actors=1, progress=False, quiet=True, stop_when=record)
+    assert core.stage == "done" and core.models["navigate"].g_dim == core.models["rnet"].feat_dim
+    D = core.models["rnet"].feat_dim
+    (feat, goal_feats), *_ = seen
+    assert feat[1] == D and goal_feats[1] == D and feat[0] == cfg.stages.nav_steps
+    agent = PolicyAgent.from_run(str(tmp_path / "run"))
+    res = evaluate(agent, agent.cfg, 1, str(tmp_path / "evalset.npz"), quiet=True)
+    assert res["n_goals"] == cfg.stages.eval_goals and 0 <= res["spl"] <= 1
+    # the navigation policy's output depends on g(x*): the same views with another goal feature act otherwise
+    nav, step = agent.models["navigate"], agent.step
+    view = np.zeros((cfg.env.height, cfg.env.width, 3), np.uint8)
+    step.observe([view], [0])
+    a, _ = step.policy("navigate", [view], [1], [view], torch.zeros(1, D))
+    b, _ = step.policy("navigate", [view], [1], [view], torch.ones(1, D) * 5)
+    assert not torch.allclose(a, b) and nav.g_dim == D
+
+
 def test_two_actors_over_zenoh_loopback(tmp_path):
     out = str(tmp_path / "run")
     proc = subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out",
