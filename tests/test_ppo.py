@@ -127,3 +127,27 @@ def test_first_epoch_ratio_is_one_with_dropout():
     stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
     assert stats["losses/clipfrac"] == 0.0
     assert abs(stats["losses/approx_kl"]) < 1e-7
+
+
+def test_an_advantaged_action_becomes_more_likely():
+    """One update on a batch where action 1 has a positive advantage everywhere (and the others negative) raises
+    the log-probability of action 1 (with dropout on: the update scores as the actors act)."""
+    cfg = preset("tiny")
+    cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr, cfg.ppo.warmup_steps = 1, 1, 1e-3, 1
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8)
+    b = _batch(cfg)
+    b["actions"][:] = torch.tensor([1, 0, 2, 1, 1, 0, 2, 1, 1, 1])
+    b["rewards"] = (b["actions"] == 1).float() * 2 - 1  # action 1 pays +1, the others -1
+    b["dones"][:] = True  # one-step episodes: the advantage is the reward's sign
+    pol.eval()
+    with torch.no_grad():
+        logits, values = policy_forward(pol, b)
+        b["logp"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"])
+        b["values"] = values
+        before = torch.log_softmax(logits, -1)[..., 1].mean()
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    with torch.no_grad():
+        after = torch.log_softmax(policy_forward(pol, b)[0], -1)[..., 1].mean()
+    assert after > before + 1e-3
