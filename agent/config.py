@@ -153,6 +153,11 @@ class StageConfig:
     """Goals in a house's eval set (the paper: 100)."""
     coverage_episodes: int = 10
     """Exploration episodes from the entrance whose mean coverage an evaluation reports."""
+    curve_every: int = 0
+    """Navigation updates between the learner's policy snapshots (checkpoints/curve_<update>.pt, also one before the
+    first update), which `reproduce` evaluates on `curve_goals` goals for its learning curves; 0: none."""
+    curve_goals: int = 10
+    """Goals of the learning curves' small fixed evaluation (the first ones of the house's eval set)."""
 
 
 @dataclass
@@ -191,6 +196,9 @@ class Config:
             errs.append(f"env.n_floors must be 1 or 2, got {e.n_floors}")
         if not 0 < m.tau < 1:
             errs.append(f"memory.tau must be in (0, 1), got {m.tau}")
+        if self.stages.curve_every < 0 or self.stages.curve_goals < 1:
+            errs.append(f"stages.curve_every must be at least 0 and stages.curve_goals at least 1, got "
+                        f"{self.stages.curve_every}, {self.stages.curve_goals}")
         if m.beta_dense < 0:
             errs.append(f"memory.beta_dense must be at least 0, got {m.beta_dense}")
         if m.capacity < 2:
@@ -283,7 +291,7 @@ def preset(name: str) -> Config:
             policy=PolicyConfig(max_age=300),
             ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2, warmup_steps=30),
             stages=StageConfig(explore_updates=100, navigate_updates=50, nav_explore_steps=300, nav_steps=300,
-                               eval_goals=100),
+                               eval_goals=100, curve_every=10, curve_goals=10),
         ).validate()
     if name == "quick":
         return Config(
@@ -308,7 +316,7 @@ def preset(name: str) -> Config:
             policy=PolicyConfig(d_model=16, heads=2, ffn=32, max_age=40),
             ppo=PPOConfig(episodes_per_batch=2, episode_len=40, minibatches=1, epochs=1, warmup_steps=2),
             stages=StageConfig(explore_updates=1, navigate_updates=1, nav_explore_steps=30, nav_steps=30,
-                               eval_goals=3, coverage_episodes=2),
+                               eval_goals=3, coverage_episodes=2, curve_every=1, curve_goals=2),
             runtime=RuntimeConfig(envs_per_actor=1, chunk_len=20, checkpoint_every=1),
         ).validate()
     raise ValueError(f"unknown preset {name!r}: choose one of {', '.join(PRESETS)}")

@@ -3,6 +3,7 @@ coverage curves over training, the continuous-versus-discrete ablation, as repor
 
 from __future__ import annotations
 
+import glob
 import json
 import os
 
@@ -24,9 +25,36 @@ def _mean(xs):
 
 
 def _metric_rows(out: str, houses, method: str) -> list[list[dict]]:
-    """Per house that has the run: its metrics.jsonl rows."""
-    paths = [os.path.join(out, f"house_{h}", method, "metrics.jsonl") for h in houses]
+    """Per run of the method (each house, each seed): its metrics.jsonl rows."""
+    paths = [p for h in houses for p in [os.path.join(out, f"house_{h}", method, "metrics.jsonl"),
+                                         *sorted(glob.glob(os.path.join(out, f"house_{h}", "seed_*", method,
+                                                                        "metrics.jsonl")))]]
     return [[json.loads(line) for line in open(p)] for p in paths if os.path.exists(p)]
+
+
+NAV_CURVE_ROWS = ("ours_dense", "ours_sparse", "supervised_nav")
+TRAINED_ON = {"ours_dense": ("sparse_nav", "dense_nav"), "ours_sparse": ("sparse_nav",),
+              "supervised_nav": ("oracle_goal",)}
+
+
+def nav_curves(out: str, houses, snapshots: dict | None) -> dict:
+    """Per navigation method: the snapshots' SPL and success on the curve goals (mean over houses and seeds, at the
+    updates every run has), and over training updates its own reward and the true goal arrivals per episode."""
+    res = {}
+    for m in NAV_CURVE_ROWS:
+        runs = [c[m] for h in houses for c in (snapshots or {}).get(h, []) if m in c]
+        common = sorted(set.intersection(*[set(map(int, c)) for c in runs])) if runs else []
+        rows = [[r for r in rs if r["stage"] == "navigate"] for rs in _metric_rows(out, houses, m)]
+        rows = [rs for rs in rows if rs]
+        n = min((len(rs) for rs in rows), default=0)
+        res[m] = {"update": common,
+                  "spl": [float(np.mean([c[str(u)]["spl"] for c in runs])) for u in common],
+                  "success": [float(np.mean([c[str(u)]["success"] for c in runs])) for u in common],
+                  "train_update": list(range(1, n + 1)),
+                  "train_reward": [float(np.mean([sum(rs[i].get(f"reward/{s}") or 0.0 for s in TRAINED_ON[m])
+                                                  for rs in rows])) for i in range(n)],
+                  "true_arrivals": [_mean(rs[i].get("episode/oracle_goals_reached") for rs in rows) for i in range(n)]}
+    return res
 
 
 def _curves(out: str, houses, method: str, key: str) -> list[list[float]]:
@@ -130,9 +158,10 @@ def _goal_values(metric: str):
 
 
 def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None,
-                 graphs: dict | None = None) -> dict:
+                 graphs: dict | None = None, snapshots: dict | None = None) -> dict:
     """results: {house: {method: eval result}}; timings: {house: {part: s}}; graphs: {house: `selfnav graph` means of
-    ours} (optional)."""
+    ours}; snapshots: {house: [per seed {method: {update: {spl, success}}}]}, the learning curves' evaluations (the
+    last three optional)."""
     houses = list(results)
     table = {}
     for metric in ("spl", "success"):
@@ -165,7 +194,8 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
               "coverage_m2": coverage, "coverage_se": coverage_se, "coverage_curves": curves,
               "curve_env_steps": _stage_steps(out, houses), "ablation": ablation,
               "checks": paper_checks(table, coverage, table_se, coverage_se),
-              "memory_graph": graphs or {}, "timings_s": timings or {}, "per_goal": breakdown}
+              "memory_graph": graphs or {}, "timings_s": timings or {}, "per_goal": breakdown,
+              "curve_goals": st.curve_goals, "nav_curves": nav_curves(out, houses, snapshots)}
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
     atomic_write_text(os.path.join(out, "report.md"), _markdown(report, figs))
@@ -296,6 +326,31 @@ def _plots(out: str, r: dict) -> list[str]:
     fig.savefig(os.path.join(out, "coverage_curves.png"), dpi=110)
     plt.close(fig)
     files.append("coverage_curves.png")
+
+    nc = r.get("nav_curves") or {}
+    if any(c["train_update"] for c in nc.values()):
+        fig, ax = plt.subplots(1, 3, figsize=(14, 3.6))
+        for m, c in nc.items():
+            if c["update"]:
+                ax[0].plot(c["update"], c["spl"], marker="o", label=LABELS[m])
+            if c["train_update"]:
+                line, = ax[1].plot(c["train_update"], c["true_arrivals"], alpha=0.25)
+                ax[1].plot(c["train_update"], _smooth([np.nan if v is None else v for v in c["true_arrivals"]]),
+                           color=line.get_color(), label=LABELS[m], marker=".")
+                line, = ax[2].plot(c["train_update"], c["train_reward"], alpha=0.25)
+                ax[2].plot(c["train_update"], _smooth(c["train_reward"]), color=line.get_color(), label=LABELS[m],
+                           marker=".")
+        ax[0].set(title=f"SPL on {r.get('curve_goals')} fixed goals, by snapshot", xlabel="navigation update",
+                  ylim=(0, 1))
+        ax[1].set(title="true goal arrivals per training episode", xlabel="navigation update")
+        ax[2].set(title="training reward per episode (each its own)", xlabel="navigation update")
+        for a in ax:
+            a.title.set_fontsize(9)
+        ax[0].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "navigation_curves.png"), dpi=110)
+        plt.close(fig)
+        files.append("navigation_curves.png")
 
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
     for name, d in r["ablation"].items():

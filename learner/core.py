@@ -149,9 +149,14 @@ class LearnerCore:
             self.log(f"stage {name}: a batch of {E} episodes was entirely older than the policy-lag limit; skipped")
             return []
         opt, sched = self.opt[name]
+        every = self.cfg.stages.curve_every
+        if name == "navigate" and every and self.counters["updates_navigate"] == 0:
+            self.save_curve_snapshot()  # the policy before any navigation update
         stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo)
         self.versions[name] += 1
         self.counters[f"updates_{name}"] += 1
+        if name == "navigate" and every and self.counters["updates_navigate"] % every == 0:
+            self.save_curve_snapshot()
         now = time.time()
         steps = self.counters["env_steps"]
         row = {"stage": name, "update": self.counters[f"updates_{name}"], "version": self.versions[name],
@@ -313,6 +318,13 @@ class LearnerCore:
         atomic_save(sd, os.path.join(self.out, "checkpoints", "latest.pt"))
         if tag:
             atomic_save(sd, os.path.join(self.out, "checkpoints", f"{tag}.pt"))
+
+    def save_curve_snapshot(self):
+        """The models now, for a learning curve's evaluation: checkpoints/curve_<navigation update>.pt (the same
+        layout as a checkpoint, without the optimiser)."""
+        sd = {"models": {k: m.state_dict() for k, m in self.models.items()}, "versions": dict(self.versions),
+              "config": self.cfg.to_dict(), "update": self.counters["updates_navigate"]}
+        atomic_save(sd, os.path.join(self.out, "checkpoints", f"curve_{self.counters['updates_navigate']:05d}.pt"))
 
     def load_checkpoint(self, path: str):
         ck = torch.load(path, weights_only=False)

@@ -23,6 +23,7 @@ report averages over seeds and its errors include the seed-to-seed spread. Rando
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import os
 
@@ -170,6 +171,41 @@ def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: Pa
     return results
 
 
+CURVE_METHODS = ("ours_dense", "ours_sparse", "supervised_nav")
+
+
+def learning_curves(folder: str, house, base: Config, es_path: str, log, timer: PartTimer | None = None,
+                    seed: int = 0) -> dict:
+    """Per navigation method trained with snapshots (stages.curve_every): SPL and success of each snapshot on the
+    first stages.curve_goals goals of the house's eval set, cached in <method>/curve.json; {method: {update: ...}}."""
+    small = os.path.join(os.path.dirname(es_path), "evalset_curve.npz")
+    if not os.path.exists(small):
+        EvalSet.load(es_path).head(base.stages.curve_goals).save(small)
+    out = {}
+    for name in CURVE_METHODS:
+        run = os.path.join(folder, name)
+        snaps = sorted(glob.glob(os.path.join(run, "checkpoints", "curve_*.pt")))
+        if not snaps:
+            continue
+        cache = os.path.join(run, "curve.json")
+        curve = json.load(open(cache)) if os.path.exists(cache) else {}
+        todo = [p for p in snaps if str(_snapshot_update(p)) not in curve]
+        if todo:
+            log(f"{_part(name, seed)}: learning curve, {len(todo)} snapshots")
+            with timer(_part(f"eval {name} curve", seed)) if timer else contextlib.nullcontext():
+                for p in todo:
+                    agent = PolicyAgent.from_run(run, seed=seed, checkpoint=p)
+                    res = evaluate(agent, agent.cfg, house, small, coverage_episodes=1, seed=seed, quiet=True)
+                    curve[str(_snapshot_update(p))] = {"spl": res["spl"], "success": res["success"]}
+                    atomic_write_text(cache, json.dumps(curve, indent=1))
+        out[name] = curve
+    return out
+
+
+def _snapshot_update(path: str) -> int:
+    return int(os.path.basename(path)[len("curve_"):-len(".pt")])
+
+
 def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
     """`selfnav graph` of ours (its R and exploration policy build the graph the dense reward is measured on):
     the per-episode means, cached in ours_dense/graph.json."""
@@ -191,7 +227,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
     base = make_preset(preset_name)
     if overrides:
         base = apply_overrides(base, overrides)
-    all_results, timings, graphs = {}, {}, {}
+    all_results, timings, graphs, curves = {}, {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
@@ -209,9 +245,10 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
                     train_sptm_job(house, base, os.path.join(sf, "ours_dense", "checkpoints", "stage_explore.pt"),
                                    sptm_out, seed=seed, quiet=quiet)
             per_seed.append(evaluate_house(sf, house, base, log, quiet, timer, es_path, seed))
+            curves.setdefault(str(house), []).append(learning_curves(sf, house, base, es_path, log, timer, seed))
         all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
         graphs[str(house)] = memory_graph(folder, log, timer)
         timings[str(house)] = timer.parts
-    report = write_report(out, base, all_results, timings, graphs)
+    report = write_report(out, base, all_results, timings, graphs, curves)
     log(f"report written to {os.path.join(out, 'report.md')}")
     return report

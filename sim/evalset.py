@@ -25,6 +25,10 @@ class EvalSet:
     def __len__(self):
         return len(self.states)
 
+    def head(self, n: int) -> "EvalSet":
+        """The first n goals (a small fixed evaluation, e.g. for learning curves)."""
+        return EvalSet(self.house, self.views[:n], self.states[:n], self.yaws[:n], self.start_distance[:n])
+
     def save(self, path: str):
         arr = np.array([[s.x, s.y, s.layer] for s in self.states], float)
         meta = np.array(json.dumps({"format": FORMAT, "house": self.house}))

@@ -31,7 +31,12 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total",
                   "memory graph"):
         assert label in md
-    for png in ("navigation_by_distance.png", "coverage_curves.png", "ablation_bonus.png"):
+    # learning curves: each navigation method's snapshots (before and after its one update) on 2 fixed goals
+    for m in ("ours_dense", "ours_sparse", "supervised_nav"):
+        c = rep["nav_curves"][m]
+        assert c["update"] == [0, 1] and all(0 <= v <= 1 for v in c["spl"]) and c["train_update"] == [1]
+        assert os.path.exists(os.path.join(out, "house_1", m, "curve.json"))
+    for png in ("navigation_by_distance.png", "coverage_curves.png", "ablation_bonus.png", "navigation_curves.png"):
         assert os.path.getsize(os.path.join(out, png)) > 1000
     assert json.load(open(os.path.join(out, "report.json")))["preset"] == "tiny"
     for m in METHODS:
