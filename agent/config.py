@@ -100,8 +100,9 @@ class PolicyConfig:
     max_age: int = 1000
     """Temporal position embeddings cover ages 0..max_age steps (older entries share the last one)."""
     see_g: bool = False
-    """The policies also see g(x_t), and g(x*) when navigating: the frozen stage-1 features beside their CNN's.
-    The paper's policies see g only through the SMB (False); a deviation for presets that choose it."""
+    """The navigation policy also sees g(x_t) and g(x*), the frozen stage-1 features, beside its CNN's (R is
+    f(g(x_t), g(x*))). The paper's policies see g only through the SMB (False); a deviation for presets that choose
+    it. The exploration policy is unchanged, so an exploration stage trained either way can be reused."""
 
 
 @dataclass

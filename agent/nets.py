@@ -229,7 +229,7 @@ def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     """kind: 'explore' | 'navigate' (SMB attention), 'explore_nomem' | 'navigate_ff' (feed-forward)."""
     pc, ec = cfg.policy, cfg.env
     cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides)
-    g_dim = mem_dim if pc.see_g else 0  # the SMB holds g features: their size is g's
+    g_dim = mem_dim if pc.see_g and kind.startswith("navigate") else 0  # the SMB holds g features: g's size
     if kind in ("explore", "navigate"):
         return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate",
                          g_dim=g_dim)

@@ -236,7 +236,7 @@ class LearnerCore:
              "mem_step": torch.full((E, J), -1, dtype=torch.long)}
         nav = "goal_images" in e0
         # g features for policies that see them (policy.see_g): every step's g(x_t), every goal's g(x*)
-        feats = self.cfg.policy.see_g and all("feat" in e for e in eps)
+        feats = self.cfg.policy.see_g and nav and all("feat" in e for e in eps)
         if feats:
             b["feat"] = torch.zeros(E, T, e0["feat"].shape[1])
         if nav:
