@@ -345,7 +345,8 @@ class ActorCore:
         if nav_phase and s.goal.index is not None:
             rnet, g = self.models["rnet"], self.agent.g[i]
             p_goal = float(torch.sigmoid(rnet.logits_from_keys(rnet.query_key(g[None]), s.goal.key[None]))[0])
-            r[src["sparse_nav"]] = sparse_nav_reward(p_goal, m.tau, m.beta_nav)
+            tau_reach = m.tau if m.tau_reach is None else m.tau_reach
+            r[src["sparse_nav"]] = sparse_nav_reward(p_goal, tau_reach, m.beta_nav)
             if s.goal.node is not None:
                 length = self.agent.memories[i].graph.shortest_path_length(ms.closest, s.goal.node)
                 r[src["dense_nav"]] = m.beta_dense * s.goal.dense(length)

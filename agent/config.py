@@ -81,6 +81,9 @@ class MemoryConfig:
     """Episodic Curiosity's beta in alpha * (beta - s) (the continuous baseline)."""
     beta_nav: float = 1.0
     """Sparse navigation reward when R(x_t, x*) > tau."""
+    tau_reach: float | None = None
+    """The agent counts its goal as reached, and earns the sparse reward, when R(x_t, x*) > tau_reach; None: tau,
+    as the paper's reward (eq. 6) states. `selfnav rnet eval` shows how far from the goal each threshold fires."""
     beta_dense: float = 1.0
     """Scale of the dense navigation reward (eq. 7 pays one per memory-graph edge of progress; the paper states no
     scale: 1.0). A knob for this scale's coarse graphs, where a goal pays several edges against beta_nav's one."""
@@ -200,6 +203,8 @@ class Config:
         if self.stages.curve_every < 0 or self.stages.curve_goals < 1:
             errs.append(f"stages.curve_every must be at least 0 and stages.curve_goals at least 1, got "
                         f"{self.stages.curve_every}, {self.stages.curve_goals}")
+        if m.tau_reach is not None and not 0 < m.tau_reach < 1:
+            errs.append(f"memory.tau_reach must be null or in (0, 1), got {m.tau_reach}")
         if m.beta_dense < 0:
             errs.append(f"memory.beta_dense must be at least 0, got {m.beta_dense}")
         if m.capacity < 2:

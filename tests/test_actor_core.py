@@ -54,11 +54,11 @@ def test_explore_chunks_reward_timing_and_memory():
         decode(encode(c))  # every chunk is a valid wire message
 
 
-def _navigate_on_the_goal(tau: float):
+def _navigate_on_the_goal(tau: float, tau_reach: float | None = None):
     """A navigation episode of an agent that turns in place, its every goal set where it stands; R says "reached"
     never (tau near 1) or always (tau near 0). Returns the episode's stats."""
     cfg = preset("tiny")
-    cfg.memory.tau = tau
+    cfg.memory.tau, cfg.memory.tau_reach = tau, tau_reach
     core = ActorCore(cfg, 1, "r", "a0", seed=0)
     core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
     models = build_models(cfg)
@@ -95,3 +95,8 @@ def test_the_true_distance_of_each_reached_is_recorded():
     assert stats["goals_reached"] == cfg.stages.nav_steps == stats["goals_set"]  # the last arrival ends the episode
     assert stats["reached_within_1m"] == stats["goals_reached"] and stats["reached_true_m"] == 0.0
     assert stats["oracle_goals_reached"] == stats["goals_reached"]  # each goal counted once
+
+
+def test_tau_reach_decides_arrival_apart_from_novelty():
+    stats, _ = _navigate_on_the_goal(tau=1e-6, tau_reach=0.999999)  # novelty's tau would fire at every step
+    assert stats["goals_reached"] == 0 and stats["reward_sparse_nav"] == 0.0 and stats["goals_set"] == 1
