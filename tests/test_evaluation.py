@@ -77,7 +77,9 @@ def test_goal_switching_protocol(env, tmp_path):
     oracle = OracleAgent(env)
     res = navigation_eval(env, _Switching(oracle, es), es, explore_steps=3, nav_steps=400)
     assert res["n_goals"] == 4 and res["success"] == 1.0 and res["episodes"] == 1
-    assert 0.5 < res["spl"] <= 1.0
+    # the oracle walks the grid's shortest paths (which the grid's own estimate l_i slightly overstates), so each
+    # goal's s_i l_i / max(l_i, d_i) is exactly 1
+    assert res["spl"] == 1.0 and all(g["walked_m"] <= g["shortest_m"] for g in res["goals"])
     stuck = navigation_eval(env, Stuck(), es, explore_steps=3, nav_steps=10)
     assert stuck["n_goals"] == 4 and stuck["episodes"] == 4  # each failed goal ends its episode's budget
     assert stuck["success"] == sum(r["shortest_m"] <= 1.0 for r in stuck["goals"]) / 4
