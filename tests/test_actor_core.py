@@ -100,3 +100,36 @@ def test_the_true_distance_of_each_reached_is_recorded():
 def test_tau_reach_decides_arrival_apart_from_novelty():
     stats, _ = _navigate_on_the_goal(tau=1e-6, tau_reach=0.999999)  # novelty's tau would fire at every step
     assert stats["goals_reached"] == 0 and stats["reward_sparse_nav"] == 0.0 and stats["goals_set"] == 1
+
+
+def test_dense_reward_through_the_actor_on_a_scripted_path():
+    """Eq. 7 in the actor: on a chain graph 0 -> 1 -> 2 -> 3 -> 4 with goal 4, primed at the goal's setting from
+    p = 0 (l = 4), a localisation path 1, 3 (a jump), 2, 0, 4 has l = 3, 1, 2, 4, 0 and pays
+    max(0, min earlier l - l) = 1, 2, 0, 0, 1, times memory.beta_dense."""
+    from selfnav.agent.memory import MemoryStep
+
+    cfg = preset("tiny")
+    cfg.memory.beta_dense = 0.5
+    core = ActorCore(cfg, 1, "r", "a0", seed=0)
+    core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
+    models = build_models(cfg)
+    for name in ("rnet", "explore", "navigate"):
+        core.apply(_weights(models, name))
+    core._reset_slot(0)
+    core._observe([0])
+    memory, s = core.agent.memories[0], core.slots[0]
+    memory.size = 5
+    memory.graph.out = [{1}, {2}, {3}, {4}, set()]
+    memory.graph.version += 1
+    memory.prev_closest = 0
+    s.truth.mem_states = [s.env.unwrapped.state] * 5
+    class Pick4:  # the goal: entry 4
+        def choice(self, options):
+            return 4
+
+    core.rng = Pick4()
+    core._set_goal(0)
+    assert s.goal.node == 4
+    dense = [float(core._rewards(0, MemoryStep(0.0, False, False, c), True)[0][REWARD_INDEX["dense_nav"]])
+             for c in (1, 3, 2, 0, 4)]
+    assert dense == [0.5, 1.0, 0.0, 0.0, 0.5]
