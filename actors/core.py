@@ -11,6 +11,7 @@ dashboards (`_Truth`, never seen by the agent), and the outgoing chunk (`_Outbox
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -55,6 +56,8 @@ class _Goal:
     feats: list = field(default_factory=list)
     """g of each goal view, in the same order (for policies that see g)."""
     dense: DenseNavTracker = field(default_factory=DenseNavTracker)
+    last_length: float = math.inf
+    """l_{t-1}: the memory-graph distance to the goal a step earlier (ours)."""
 
 
 @dataclass
@@ -325,7 +328,8 @@ class ActorCore:
         s.truth.goal_arrived = False
         goal.dense.reset()
         if goal.node is not None:
-            goal.dense(memory.graph.shortest_path_length(memory.prev_closest, goal.node))
+            goal.last_length = memory.graph.shortest_path_length(memory.prev_closest, goal.node)
+            goal.dense(goal.last_length)
         s.stats["goals_set"] += 1
 
     def _house_eval_set(self, s: _EnvSlot):
@@ -346,10 +350,12 @@ class ActorCore:
             rnet, g = self.models["rnet"], self.agent.g[i]
             p_goal = float(torch.sigmoid(rnet.logits_from_keys(rnet.query_key(g[None]), s.goal.key[None]))[0])
             tau_reach = m.tau if m.tau_reach is None else m.tau_reach
-            r[src["sparse_nav"]] = sparse_nav_reward(p_goal, tau_reach, m.beta_nav)
+            graph_rule = m.reach_graph_edges if s.goal.node is not None else None
+            r[src["sparse_nav"]] = sparse_nav_reward(p_goal, tau_reach, m.beta_nav, s.goal.last_length, graph_rule)
             if s.goal.node is not None:
                 length = self.agent.memories[i].graph.shortest_path_length(ms.closest, s.goal.node)
                 r[src["dense_nav"]] = m.beta_dense * s.goal.dense(length)
+                s.goal.last_length = length
             true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
             r[src["oracle_goal"]] = oracle_goal_reward(true_d)
             if true_d < 1.0 and not s.truth.goal_arrived:

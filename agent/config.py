@@ -84,6 +84,9 @@ class MemoryConfig:
     tau_reach: float | None = None
     """The agent counts its goal as reached, and earns the sparse reward, when R(x_t, x*) > tau_reach; None: tau,
     as the paper's reward (eq. 6) states. `selfnav rnet eval` shows how far from the goal each threshold fires."""
+    reach_graph_edges: int | None = None
+    """With a number k, the agent (ours, goals from its memory) also counts its goal reached only if, a step
+    earlier, its memory-graph distance to the goal was at most k edges; None: R alone, as the paper."""
     beta_dense: float = 1.0
     """Scale of the dense navigation reward (eq. 7 pays one per memory-graph edge of progress; the paper states no
     scale: 1.0). A knob for this scale's coarse graphs, where a goal pays several edges against beta_nav's one."""
@@ -205,6 +208,8 @@ class Config:
                         f"{self.stages.curve_every}, {self.stages.curve_goals}")
         if m.tau_reach is not None and not 0 < m.tau_reach < 1:
             errs.append(f"memory.tau_reach must be null or in (0, 1), got {m.tau_reach}")
+        if m.reach_graph_edges is not None and m.reach_graph_edges < 0:
+            errs.append(f"memory.reach_graph_edges must be null or at least 0, got {m.reach_graph_edges}")
         if m.beta_dense < 0:
             errs.append(f"memory.beta_dense must be at least 0, got {m.beta_dense}")
         if m.capacity < 2:

@@ -23,9 +23,13 @@ def ec_reward(novelty: float, alpha: float, beta: float) -> float:
     return alpha * (beta - novelty)
 
 
-def sparse_nav_reward(reach_prob: float, tau: float, beta: float) -> float:
-    """beta * 1{R(x_t, x*) > tau}: the agent believes it has reached its goal."""
-    return beta * float(reach_prob > tau)
+def sparse_nav_reward(reach_prob: float, tau: float, beta: float, prev_length: float = 0.0,
+                      max_edges: int | None = None) -> float:
+    """beta * 1{R(x_t, x*) > tau} (eq. 6): the agent believes it has reached its goal. With max_edges, also
+    1{l_{t-1} <= max_edges}: a step earlier its localisation p_{t-1} already stood within max_edges memory-graph
+    edges of the goal, so a look-alike view far from the goal does not count (not in the paper)."""
+    near = max_edges is None or prev_length <= max_edges
+    return beta * float(reach_prob > tau and near)
 
 
 def dense_nav_rewards(lengths) -> np.ndarray:

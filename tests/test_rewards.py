@@ -54,3 +54,13 @@ def test_oracle_rewards():
     assert oracle_coverage_reward(True) == 1.0 and oracle_coverage_reward(False) == 0.0
     assert oracle_goal_reward(0.99) == 10.0 and oracle_goal_reward(1.0) == 0.0
     assert oracle_goal_reward(INF) == 0.0
+
+
+def test_sparse_reward_with_the_graph_rule():
+    from selfnav.agent.rewards import sparse_nav_reward
+
+    assert sparse_nav_reward(0.95, 0.9, 2.0) == 2.0  # eq. 6 alone
+    assert sparse_nav_reward(0.95, 0.9, 2.0, prev_length=1, max_edges=1) == 2.0
+    assert sparse_nav_reward(0.95, 0.9, 2.0, prev_length=3, max_edges=1) == 0.0  # a look-alike far on the graph
+    assert sparse_nav_reward(0.95, 0.9, 2.0, prev_length=float("inf"), max_edges=1) == 0.0
+    assert sparse_nav_reward(0.5, 0.9, 2.0, prev_length=0, max_edges=1) == 0.0
