@@ -131,6 +131,15 @@ class MapView(NamedTuple):
     view: np.ndarray | None
 
 
+def goal_limit(curriculum: int, update: int, unit: str) -> float | None:
+    """How far a training goal may be at navigation update `update` (stages.goal_curriculum): 2 + 8 u / n graph
+    edges or 2 + 18 u / n metres, growing over n updates; None (any goal) after them or without a curriculum."""
+    if curriculum <= 0 or update >= curriculum:
+        return None
+    span = 8.0 if unit == "edges" else 18.0
+    return 2.0 + span * max(0, update) / curriculum
+
+
 class ActorCore:
     def __init__(self, cfg: Config, house, run: str, actor_id: str, seed: int = 0):
         self.cfg, self.run, self.id = cfg, run, actor_id
@@ -310,9 +319,17 @@ class ActorCore:
         (nav_goals = evalset): a random goal of the house's eval set."""
         s, memory, rnet = self.slots[i], self.agent.memories[i], self.models["rnet"]
         goal = s.goal
+        limit = goal_limit(self.cfg.stages.goal_curriculum, self.versions["navigate"],
+                           "metres" if self.cfg.stages.nav_goals == "evalset" else "edges")
         if self.cfg.stages.nav_goals == "evalset":
             es = self._house_eval_set(s)
-            k = int(self.rng.integers(len(es)))
+            if limit is None:
+                k = int(self.rng.integers(len(es)))
+            else:  # the oracle baseline's curriculum uses the true distance
+                geo, here = s.env.unwrapped.geometry, s.env.unwrapped.state
+                d = np.array([geo.geodesic(here, st) for st in es.states])
+                near = np.flatnonzero(d <= limit)
+                k = int(self.rng.choice(near if len(near) else np.arange(len(es))))
             view = es.views[k]
             goal.index, goal.node, s.truth.goal_state = k, None, es.states[k]
             feat = self.agent.embed([view])[0]
@@ -320,6 +337,9 @@ class ActorCore:
         else:
             probs = memory.reach_probs(self.agent.g[i]).numpy()
             far = np.flatnonzero(probs < self.cfg.memory.tau)
+            if limit is not None and memory.prev_closest is not None:  # near on the agent's own graph first
+                within = memory.graph.distances_from(memory.prev_closest)[far] <= limit
+                far = far[within] if within.any() else far
             j = int(self.rng.choice(far if len(far) else np.arange(memory.size)))
             view, feat = memory.obs[j], memory.feats[j]
             goal.index, goal.node, s.truth.goal_state, goal.key = j, j, s.truth.mem_states[j], memory.keys[j]

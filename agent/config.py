@@ -156,6 +156,10 @@ class StageConfig:
     nav_goals: str = "memory"
     """Where training goals come from: memory (ours: a random SMB entry) or evalset (the supervised baseline,
     trained on the evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
+    goal_curriculum: int = 0
+    """Navigation updates over which training goals grow from near to any: a goal within 2 + 8 u / n memory-graph
+    edges of the agent's localisation at update u (ours; the supervised baseline: within 2 + 18 u / n metres, true
+    distance), then any goal. 0: none (the paper draws any goal from the start)."""
     eval_goals: int = 100
     """Goals in a house's eval set (the paper: 100)."""
     coverage_episodes: int = 10
@@ -203,6 +207,8 @@ class Config:
             errs.append(f"env.n_floors must be 1 or 2, got {e.n_floors}")
         if not 0 < m.tau < 1:
             errs.append(f"memory.tau must be in (0, 1), got {m.tau}")
+        if self.stages.goal_curriculum < 0:
+            errs.append(f"stages.goal_curriculum must be at least 0, got {self.stages.goal_curriculum}")
         if self.stages.curve_every < 0 or self.stages.curve_goals < 1:
             errs.append(f"stages.curve_every must be at least 0 and stages.curve_goals at least 1, got "
                         f"{self.stages.curve_every}, {self.stages.curve_goals}")

@@ -76,6 +76,19 @@ class MemoryGraph:
         self._dist_cache = (goal, self.version, dist)
         return dist
 
+    def distances_from(self, src: int) -> np.ndarray:
+        """Shortest-path lengths (edges) from `src` to every node along directed edges (inf if none)."""
+        dist = np.full(len(self.out), np.inf)
+        dist[src] = 0
+        q = deque([src])
+        while q:
+            v = q.popleft()
+            for u in self.out[v]:
+                if dist[u] == np.inf:
+                    dist[u] = dist[v] + 1
+                    q.append(u)
+        return dist
+
     def shortest_path_length(self, src: int, goal: int) -> float:
         """l_t: the length of the shortest directed path from src to goal (inf when there is none)."""
         return float(self.distances_to(goal)[src])

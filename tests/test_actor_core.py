@@ -102,14 +102,9 @@ def test_tau_reach_decides_arrival_apart_from_novelty():
     assert stats["goals_reached"] == 0 and stats["reward_sparse_nav"] == 0.0 and stats["goals_set"] == 1
 
 
-def test_dense_reward_through_the_actor_on_a_scripted_path():
-    """Eq. 7 in the actor: on a chain graph 0 -> 1 -> 2 -> 3 -> 4 with goal 4, primed at the goal's setting from
-    p = 0 (l = 4), a localisation path 1, 3 (a jump), 2, 0, 4 has l = 3, 1, 2, 4, 0 and pays
-    max(0, min earlier l - l) = 1, 2, 0, 0, 1, times memory.beta_dense."""
-    from selfnav.agent.memory import MemoryStep
-
-    cfg = preset("tiny")
-    cfg.memory.beta_dense = 0.5
+def _chain_memory_actor(cfg):
+    """An actor in the navigation stage whose env 0 holds a scripted SMB: a chain graph 0 -> 1 -> 2 -> 3 -> 4, the
+    agent localised at entry 0."""
     core = ActorCore(cfg, 1, "r", "a0", seed=0)
     core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
     models = build_models(cfg)
@@ -123,6 +118,35 @@ def test_dense_reward_through_the_actor_on_a_scripted_path():
     memory.graph.version += 1
     memory.prev_closest = 0
     s.truth.mem_states = [s.env.unwrapped.state] * 5
+    return core
+
+
+class _PickLast:
+    def choice(self, options):
+        return options[-1]
+
+
+def test_goal_curriculum_picks_near_entries_first():
+    for curriculum, expect in ((0, 4), (10, 2)):  # update 0 of 10: within 2 edges of p = 0
+        cfg = preset("tiny")
+        cfg.memory.tau, cfg.stages.goal_curriculum = 0.999999, curriculum  # every entry counts as far from here
+        core = _chain_memory_actor(cfg)
+        core.rng = _PickLast()
+        core._set_goal(0)
+        assert core.slots[0].goal.node == expect
+
+
+def test_dense_reward_through_the_actor_on_a_scripted_path():
+    """Eq. 7 in the actor: on a chain graph 0 -> 1 -> 2 -> 3 -> 4 with goal 4, primed at the goal's setting from
+    p = 0 (l = 4), a localisation path 1, 3 (a jump), 2, 0, 4 has l = 3, 1, 2, 4, 0 and pays
+    max(0, min earlier l - l) = 1, 2, 0, 0, 1, times memory.beta_dense."""
+    from selfnav.agent.memory import MemoryStep
+
+    cfg = preset("tiny")
+    cfg.memory.beta_dense = 0.5
+    core = _chain_memory_actor(cfg)
+    s = core.slots[0]
+
     class Pick4:  # the goal: entry 4
         def choice(self, options):
             return 4
@@ -133,3 +157,25 @@ def test_dense_reward_through_the_actor_on_a_scripted_path():
     dense = [float(core._rewards(0, MemoryStep(0.0, False, False, c), True)[0][REWARD_INDEX["dense_nav"]])
              for c in (1, 3, 2, 0, 4)]
     assert dense == [0.5, 1.0, 0.0, 0.0, 0.5]
+
+
+def test_goal_curriculum_limits():
+    from selfnav.actors.core import goal_limit
+
+    assert goal_limit(0, 5, "edges") is None  # no curriculum: any goal, as the paper
+    assert goal_limit(40, 0, "edges") == 2.0 and goal_limit(40, 20, "edges") == 6.0
+    assert goal_limit(40, 40, "edges") is None
+    assert goal_limit(40, 20, "metres") == 11.0
+
+
+def test_memory_graph_distances_from():
+    from selfnav.agent.memory import MemoryGraph
+
+    g = MemoryGraph()
+    for _ in range(4):
+        g.add_node()
+    g.add_edge(0, 1)
+    g.add_edge(1, 2)
+    g.add_edge(2, 0)
+    assert list(g.distances_from(0)) == [0, 1, 2, float("inf")]
+    assert list(g.distances_from(2)) == [1, 2, 0, float("inf")]
