@@ -357,6 +357,7 @@ class ActorCore:
             self._eval_set = make_eval_set(s.env, "actor", self.cfg.stages.eval_goals)
         return self._eval_set
 
+    @torch.no_grad()
     def _rewards(self, i: int, ms: MemoryStep, nav_phase: bool) -> tuple[np.ndarray, bool]:
         """Every reward source for arriving at x_{t+1} (whose SMB update is `ms`), and whether the goal counts as
         reached."""
