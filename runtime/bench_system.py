@@ -2,19 +2,23 @@
 
 - stage-1 collection: env steps/s received by a learner that only receives, in debug mode and with 1 and 2 actor
   processes over Zenoh on loopback;
-- the exploration stage end to end (collection and PPO together), from a `selfnav train` run's metrics;
+- the exploration and navigation stages end to end (collection and PPO together), from a `selfnav train` run's
+  metrics, and each over what the env and g alone allow on the same cores (2 processes that only step and embed);
 - weight broadcast latency: encode, publish, receive, decode and load the exploration policy's weights.
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing as mp
 import os
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+
+import numpy as np
 
 from selfnav.actors.core import ActorCore
 from selfnav.agent.config import Config, preset as make_preset
@@ -25,6 +29,7 @@ from selfnav.protocol.codec import decode, encode
 from selfnav.protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
 from selfnav.runtime.runs import free_endpoint
 from selfnav.runtime.workers import ActorWorker, LearnerWorker
+from selfnav.sim.env import make_env
 
 WARMUP_S = 6.0
 
@@ -121,17 +126,64 @@ def broadcast_latency(cfg: Config, n: int = 20) -> dict:
     return {"bytes": size, "median_ms": round(1000 * lat[len(lat) // 2], 2), "max_ms": round(1000 * lat[-1], 2)}
 
 
-def explore_stage_sps(preset: str, house: str, actors: int) -> dict:
+def stage_sps(rows: list[dict]) -> dict:
+    """End-to-end env steps/s of the exploration and navigation stages (collection and PPO together) from a run's
+    metrics rows: each stage from the last row before it to its own last row."""
+    out = {}
+    prev = next(r for r in rows if r["stage"] == "rnet")
+    for stage in ("explore", "navigate"):
+        mine = [r for r in rows if r["stage"] == stage]
+        if mine:
+            out[stage] = {"updates": len(mine), "env_steps": mine[-1]["env_steps"] - prev["env_steps"],
+                          "steps_per_s": round((mine[-1]["env_steps"] - prev["env_steps"]) /
+                                               (mine[-1]["time"] - prev["time"]), 1)}
+            prev = mine[-1]
+    return out
+
+
+def train_stage_sps(preset: str, house: str, actors: int) -> dict:
     with tempfile.TemporaryDirectory() as out:
         run = os.path.join(out, "run")
         subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", preset, "--house", house, "--out",
                         run, "--actors", str(actors), "--no-progress"], check=True, capture_output=True, timeout=3600)
         rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
-    start = next(r for r in rows if r["stage"] == "rnet")
-    exp = [r for r in rows if r["stage"] == "explore"]
-    return {"explore_updates": len(exp), "explore_env_steps": exp[-1]["env_steps"] - start["env_steps"],
-            "explore_stage_sps": round((exp[-1]["env_steps"] - start["env_steps"]) / (exp[-1]["time"] -
-                                                                                     start["time"]), 1)}
+    return stage_sps(rows)
+
+
+def _env_and_g_loop(preset: str, house: str, steps: int, out_q, barrier):
+    """One process: an actor's envs stepped at random and g run on their views, nothing else."""
+    import torch
+
+    torch.set_num_threads(1)
+    cfg = make_preset(preset)
+    envs = [make_env(house, cfg, max_steps=10**9) for _ in range(cfg.runtime.envs_per_actor)]
+    rnet = build_models(cfg)["rnet"].eval()
+    for i, e in enumerate(envs):
+        e.reset(seed=i)
+    rng = np.random.default_rng(0)
+    barrier.wait()
+    t = time.perf_counter()
+    with torch.no_grad():
+        for _ in range(steps):
+            views = [e.step(int(rng.integers(0, 3)))[0] for e in envs]
+            rnet.embed(torch.from_numpy(np.stack(views)))
+    out_q.put(steps * len(envs) / (time.perf_counter() - t))
+    for e in envs:
+        e.close()
+
+
+def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300) -> float:
+    """What the env and g alone allow: the summed steps/s of `procs` processes that only step envs and run g (the
+    pipeline's floor of work per step), on the same cores as a training run."""
+    ctx = mp.get_context("spawn")
+    q, barrier = ctx.Queue(), ctx.Barrier(procs)
+    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, q, barrier)) for _ in range(procs)]
+    for p in ps:
+        p.start()
+    total = sum(q.get(timeout=600) for _ in ps)
+    for p in ps:
+        p.join()
+    return total
 
 
 def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, train: bool = True) -> dict:
@@ -149,5 +201,9 @@ def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, 
            "zenoh_one_actor_over_debug": round(one / debug, 3), "two_actors_over_one": round(two / one, 3),
            "weight_broadcast": broadcast_latency(make_preset(preset))}
     if train:
-        out["exploration_stage"] = explore_stage_sps(preset, house, 2)
+        floor = env_and_g_sps(preset, house)
+        stages = train_stage_sps(preset, house, 2)
+        out["env_and_g_steps_per_s"] = round(floor, 1)
+        out["stages"] = stages
+        out["stage_over_env_and_g"] = {k: round(v["steps_per_s"] / floor, 3) for k, v in stages.items()}
     return out

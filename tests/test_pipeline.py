@@ -295,3 +295,14 @@ def test_an_entirely_stale_batch_is_skipped(tmp_path):
     core.episodes = [_episode([2] * 6) for _ in range(cfg.ppo.episodes_per_batch)]
     assert core.step() == []
     assert core.versions["explore"] == 5 and core.counters["batches_all_stale"] == 1 and not core.episodes
+
+
+def test_stage_throughput_from_metrics_rows():
+    from selfnav.runtime.bench_system import stage_sps
+
+    rows = [{"stage": "rnet", "env_steps": 1000, "time": 10.0},
+            {"stage": "explore", "env_steps": 1600, "time": 12.0}, {"stage": "explore", "env_steps": 2200, "time": 13.0},
+            {"stage": "navigate", "env_steps": 2700, "time": 15.0}, {"stage": "navigate", "env_steps": 3200, "time": 18.0}]
+    # explore: 1200 steps in 3 s after the rnet row; navigate: 1000 steps in 5 s after the last explore row
+    assert stage_sps(rows) == {"explore": {"updates": 2, "env_steps": 1200, "steps_per_s": 400.0},
+                               "navigate": {"updates": 2, "env_steps": 1000, "steps_per_s": 200.0}}
