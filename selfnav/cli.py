@@ -423,8 +423,8 @@ def build_parser() -> argparse.ArgumentParser:
     ba.add_argument("--threads", type=int, default=1, help="torch threads (an actor uses 1; default 1)")
     ba.add_argument("--json", action="store_true")
     ba.set_defaults(fn=cmd_bench_agent)
-    bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration stage "
-                          "steps/s, weight broadcast latency")
+    bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration and "
+                          "navigation stage steps/s over the env and g alone, weight broadcast latency")
     bs.add_argument("--preset", default="quick", choices=PRESETS)
     bs.add_argument("--house", default="0")
     bs.add_argument("--window", type=float, default=20.0, help="seconds measured per setting (default 20)")
