@@ -326,8 +326,11 @@ class ActorCore:
             if limit is None:
                 k = int(self.rng.integers(len(es)))
             else:  # the oracle baseline's curriculum uses the true distance
-                geo, here = s.env.unwrapped.geometry, s.env.unwrapped.state
-                d = np.array([geo.geodesic(here, st) for st in es.states])
+                geo = s.env.unwrapped.geometry
+                here = geo.state_node(s.env.unwrapped.state)
+                field = geo.distance_field(here) if here is not None else None  # one search, not one per goal
+                d = np.array([np.inf if field is None or n is None else field[n]
+                              for n in map(geo.state_node, es.states)])
                 near = np.flatnonzero(d <= limit)
                 k = int(self.rng.choice(near if len(near) else np.arange(len(es))))
             view = es.views[k]

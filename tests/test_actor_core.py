@@ -179,3 +179,17 @@ def test_memory_graph_distances_from():
     g.add_edge(2, 0)
     assert list(g.distances_from(0)) == [0, 1, 2, float("inf")]
     assert list(g.distances_from(2)) == [1, 2, 0, float("inf")]
+
+
+def test_supervised_goal_curriculum_picks_near_eval_goals():
+    cfg = preset("tiny")
+    cfg.stages.nav_goals, cfg.stages.goal_curriculum, cfg.stages.eval_goals = "evalset", 10, 20
+    core = _chain_memory_actor(cfg)
+    core.rng = _PickLast()
+    core._set_goal(0)
+    s = core.slots[0]
+    geo = s.env.unwrapped.geometry
+    assert geo.geodesic(s.env.unwrapped.state, s.truth.goal_state) <= 2.0 + 1e-6  # update 0: within 2 m
+    es = core._eval_set
+    far = max(es.states, key=lambda st: geo.geodesic(s.env.unwrapped.state, st))
+    assert geo.geodesic(s.env.unwrapped.state, far) > 2.0  # so the limit did choose
