@@ -151,3 +151,15 @@ def test_an_advantaged_action_becomes_more_likely():
     with torch.no_grad():
         after = torch.log_softmax(policy_forward(pol, b)[0], -1)[..., 1].mean()
     assert after > before + 1e-3
+
+
+def test_ppo_policy_gradient_by_hand():
+    """d L_policy / d logp for two valid steps (n = 2): inside the clip range -rho A / n = -1.05 * 2 / 2; a step
+    clipped on the side of its advantage (rho 1.5 > 1.1, A > 0) has no gradient."""
+    new = torch.log(torch.tensor([1.05, 1.5], dtype=torch.double)).requires_grad_()
+    out = ppo_loss(new, torch.zeros(2, dtype=torch.double), torch.tensor([2.0, 1.0], dtype=torch.double),
+                   torch.zeros(2, dtype=torch.double), torch.zeros(2, dtype=torch.double),
+                   torch.zeros(2, dtype=torch.double), torch.ones(2, dtype=torch.bool), clip=0.1, value_coef=0.5,
+                   entropy_coef=0.0)
+    out.policy.backward()
+    assert new.grad.tolist() == pytest.approx([-1.05, 0.0])
