@@ -163,3 +163,22 @@ def test_ppo_policy_gradient_by_hand():
                    entropy_coef=0.0)
     out.policy.backward()
     assert new.grad.tolist() == pytest.approx([-1.05, 0.0])
+
+
+def test_value_target_is_the_return():
+    """One-step episodes (every step done): the return is the reward, so before any step the value loss is
+    0.5 mean((V - r)^2) over the batch (with the advantage as target it would be 0.5 mean((2V - r)^2))."""
+    cfg = preset("tiny")
+    cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr = 1, 1, 0.0
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8)
+    b = _batch(cfg)
+    b["dones"][:] = True
+    pol.eval()
+    with torch.no_grad():
+        logits, values = policy_forward(pol, b)
+        b["logp"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"])
+        b["values"] = values
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    assert stats["losses/value"] == pytest.approx(float(0.5 * ((values - b["rewards"]) ** 2).mean()), rel=1e-5)
