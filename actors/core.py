@@ -38,8 +38,8 @@ class _Taken(NamedTuple):
     logp: float
     value: float
     t: int
-    feat: np.ndarray
-    """g(x_t)."""
+    feat: np.ndarray | None
+    """g(x_t), where it goes on the wire."""
 
 
 @dataclass
@@ -89,9 +89,9 @@ class _Outbox:
         for k in self.FIELDS:
             self.rows[k].append(row[k])
 
-    def arrays(self, obs_shape: tuple[int, int, int], feat_dim: int) -> dict[str, np.ndarray]:
+    def arrays(self, obs_shape: tuple[int, int, int]) -> dict[str, np.ndarray]:
         b, T = self.rows, len(self)
-        return {
+        out = {
             "obs": np.stack(b["obs"]) if T else np.zeros((0, *obs_shape), np.uint8),
             "actions": np.asarray(b["actions"], np.int64), "logp": np.asarray(b["logp"], np.float32),
             "values": np.asarray(b["values"], np.float32),
@@ -99,8 +99,10 @@ class _Outbox:
             "dones": np.asarray(b["dones"], bool), "t": np.asarray(b["t"], np.int64),
             "goal_id": np.asarray(b["goal_id"], np.int64),
             "pose": np.stack(b["pose"]) if T else np.zeros((0, 4)),
-            "feat": np.stack(b["feat"]).astype(np.float32) if T else np.zeros((0, feat_dim), np.float32),
         }
+        if T and all(f is not None for f in b["feat"]):
+            out["feat"] = np.stack(b["feat"]).astype(np.float32)
+        return out
 
 
 @dataclass
@@ -268,7 +270,9 @@ class ActorCore:
                     if s.goal.index is None:
                         self._set_goal(i)
             goals, goal_feats = self._goals() if nav_phase else (None, None)
-            feats = [self.agent.g[i].numpy().copy() for i in range(len(self.slots))]  # g(x_t), sent with the step
+            # g(x_t) goes on the wire only for a navigation policy that sees it (policy.see_g)
+            send_feat = nav_phase and getattr(self.models["navigate"], "g_dim", 0)
+            feats = [self.agent.g[i].numpy().copy() if send_feat else None for i in range(len(self.slots))]
             logits, values = self.agent.policy("navigate" if nav_phase else "explore",
                                                [s.obs for s in self.slots], [s.t for s in self.slots], goals,
                                                goal_feats)
@@ -397,7 +401,7 @@ class ActorCore:
 
     def _chunk_message(self, i: int, last: bool, end_value: float | None = None) -> Message:
         s, e = self.slots[i], self.cfg.env
-        arrays = s.out.arrays((e.height, e.width, 3), self.models["rnet"].feat_dim)
+        arrays = s.out.arrays((e.height, e.width, 3))
         meta = {"run": self.run, "actor": self.id, "episode": s.episode, "chunk": s.chunk, "last": last,
                 "stage": self.stage, "policy_version": self.versions["navigate" if self.stage == "navigate" else
                                                                      "explore"],

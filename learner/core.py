@@ -93,8 +93,9 @@ class LearnerCore:
         cat = lambda k: np.concatenate([np.asarray(c.arrays[k]) for c in chunks])  # noqa: E731
         last = chunks[-1]
         ep = {k: cat(k) for k in ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id")}
-        if all("feat" in c.arrays for c in chunks):
-            ep["feat"] = cat("feat")
+        stepped = [c for c in chunks if len(c.arrays["actions"])]
+        if stepped and all("feat" in c.arrays for c in stepped):  # g(x_t) for a policy that sees g
+            ep["feat"] = np.concatenate([np.asarray(c.arrays["feat"]) for c in stepped])
         ep["version"] = np.concatenate([np.full(len(c.arrays["actions"]), c.meta["policy_version"]) for c in chunks])
         ep["mem"] = np.array(last.arrays.get("mem", np.zeros((0, self.models["rnet"].feat_dim), np.float32)))
         ep["mem_step"] = np.array(last.arrays.get("mem_step", np.zeros(0, np.int64)))
