@@ -21,7 +21,7 @@ from selfnav.learner.ppo import make_optimizer, ppo_update
 from selfnav.learner.rnet import fit_rnet
 from selfnav.protocol.codec import Message, weights_checksum
 from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
-from selfnav.storage.atomic import atomic_save
+from selfnav.storage.atomic import atomic_save, remove_stale_tmp, trim_jsonl
 
 
 
@@ -44,6 +44,7 @@ class LearnerCore:
         self.partial: dict[tuple, list[Message]] = {}
         self.episodes: list[dict] = []
         self.history: list[dict] = []
+        self.metrics_rows = 0  # lines of metrics.jsonl this run has written (a checkpoint keeps the count)
         self.on_row = None  # called with every metrics row (live dashboards)
         self._t_stage = time.time()
         self._steps_at_update = 0
@@ -197,7 +198,7 @@ class LearnerCore:
     def init_from(self, path: str, stage: str) -> None:
         """Start at `stage` (explore or navigate) with the earlier stages' models taken from a checkpoint of another
         run: R for explore; R and the exploration policy for navigate. (`selfnav reproduce` shares them.)"""
-        ck = torch.load(path, weights_only=False)
+        ck = torch.load(path, weights_only=True)
         need = {"explore": ["rnet"], "navigate": ["rnet", "explore"]}[stage]
         for name in need:
             if ck["versions"].get(name, -1) < 0:
@@ -307,12 +308,14 @@ class LearnerCore:
             self.on_row(row)
         with open(os.path.join(self.out, "metrics.jsonl"), "a") as f:
             f.write(json.dumps(row) + "\n")
+        self.metrics_rows += 1
 
     def state_dict(self) -> dict:
         return {"stage": self.stage, "versions": dict(self.versions), "counters": dict(self.counters),
                 "models": {k: m.state_dict() for k, m in self.models.items()},
                 "optim": {k: (o.state_dict(), s.state_dict()) for k, (o, s) in self.opt.items()},
-                "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "config": self.cfg.to_dict()}
+                "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "config": self.cfg.to_dict(),
+                "metrics_rows": self.metrics_rows}
 
     def save_checkpoint(self, tag: str | None = None):
         sd = self.state_dict()
@@ -327,8 +330,21 @@ class LearnerCore:
               "config": self.cfg.to_dict(), "update": self.counters["updates_navigate"]}
         atomic_save(sd, os.path.join(self.out, "checkpoints", f"curve_{self.counters['updates_navigate']:05d}.pt"))
 
+    def _forget_after_checkpoint(self, rows: int | None) -> None:
+        """After a hard kill: the metrics rows written after the checkpoint (their updates are redone) move to
+        metrics.orphaned.jsonl, and temporary files of interrupted checkpoint writes are deleted."""
+        if rows is not None:  # (checkpoints written before the count was kept: rows unchecked)
+            moved = trim_jsonl(os.path.join(self.out, "metrics.jsonl"), rows,
+                               os.path.join(self.out, "metrics.orphaned.jsonl"))
+            if moved:
+                self.log(f"resume: {moved} metrics rows written after the checkpoint moved to metrics.orphaned.jsonl")
+            self.metrics_rows = rows
+        for folder in (self.out, os.path.join(self.out, "checkpoints")):
+            for name in remove_stale_tmp(folder):
+                self.log(f"resume: removed {name}, left by an interrupted write")
+
     def load_checkpoint(self, path: str):
-        ck = torch.load(path, weights_only=False)
+        ck = torch.load(path, weights_only=True)
         self.stage, self.versions = ck["stage"], dict(ck["versions"])
         self.counters = defaultdict(int, ck["counters"])
         for k, m in self.models.items():
@@ -338,5 +354,6 @@ class LearnerCore:
             s.load_state_dict(ck["optim"][k][1])
         self.rng.bit_generator.state = ck["rng"]
         torch.set_rng_state(ck["torch_rng"])
+        self._forget_after_checkpoint(ck.get("metrics_rows"))
         self.paused = False
         self.walks, self.walk_parts, self.partial, self.episodes = [], {}, {}, []

@@ -174,7 +174,12 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out)
     settings = settings or ZenohSettings(listen=[listen])
-    transport = ZenohTransport(settings)
+    try:
+        transport = ZenohTransport(settings)
+    except Exception as e:  # zenoh.ZError
+        if "Address already in use" in str(e):
+            raise AddressInUse(f"cannot listen on {settings.listen}: the address is in use") from None
+        raise
     core = _learner_core(cfg, out, run, seed, resume, log, init)
     live = _live(rerun, run, "learner")
     if live is not None:
@@ -218,9 +223,74 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
 
 
 def actor_seed(seed: int, i: int, restarts: int = 0) -> int:
-    """The seed of actor i (after `restarts` restarts) in a run seeded `seed`: distinct across actors, restarts and
-    run seeds (seed 0 gives 1000 + 17 i + restarts, the seeds of runs made before the run seed reached actors)."""
-    return 1000 + 17 * i + restarts + 100_003 * seed
+    """The seed of actor i (after `restarts` restarts of it) in a run seeded `seed`: 1000 + 17 i + 100003 seed +
+    10000019 restarts, distinct across actors, restarts and run seeds (for i < 5882 and seed < 100; seed 0 and no
+    restart give 1000 + 17 i, the seeds of runs made before the run seed reached actors)."""
+    return 1000 + 17 * i + 100_003 * seed + 10_000_019 * restarts
+
+
+EXIT_BUDGET_SPENT = 4
+"""`selfnav train`'s exit code when an actor spent its restart budget."""
+EXIT_ADDRESS_IN_USE = 98
+"""`selfnav learner`'s exit code when its listen endpoint is taken (as errno EADDRINUSE)."""
+
+
+class AddressInUse(RuntimeError):
+    """The learner's listen endpoint is held by another process."""
+
+
+class RestartBudgetSpent(RuntimeError):
+    """An actor crashed more often than the launcher's restart budget allows."""
+
+
+class ActorPool:
+    """The launcher's actors: started through `spawn(i, seed, extra_args)` (a Popen-like object with poll()). A
+    crashed actor (exit code not 0) is restarted with a fresh seed; each actor has its own budget of `max_restarts`
+    restarts, given back in full when it had run `healthy_s` seconds before crashing. A crash past the budget raises
+    RestartBudgetSpent (the launcher then stops the run and exits non-zero). An actor that exits with 0 (its learner
+    finished or left) is not restarted."""
+
+    def __init__(self, spawn, seed: int, max_restarts: int, log, live=lambda i: [], healthy_s: float = 600.0,
+                 clock=time.monotonic):
+        self.spawn, self.seed, self.max_restarts, self.log, self.live = spawn, seed, max_restarts, log, live
+        self.healthy_s, self.clock = healthy_s, clock
+        self.procs: dict[str, object] = {}
+        self.starts: dict[str, int] = {}  # every start of an actor, for its seed
+        self.budget_used: dict[str, int] = {}
+        self.started_at: dict[str, float] = {}
+
+    def start(self, i: int) -> None:
+        aid = f"a{i}"
+        n = self.starts.get(aid, 0)
+        self.procs[aid] = self.spawn(i, actor_seed(self.seed, i, n), self.live(i))
+        self.starts[aid], self.started_at[aid] = n + 1, self.clock()
+
+    def check(self) -> None:
+        """Restart the actors that crashed since the last check; RestartBudgetSpent past an actor's budget."""
+        for aid, proc in list(self.procs.items()):
+            rc = proc.poll()
+            if rc is None or rc == 0:
+                continue
+            if self.clock() - self.started_at[aid] >= self.healthy_s:
+                self.budget_used[aid] = 0
+            used = self.budget_used.get(aid, 0)
+            if used >= self.max_restarts:
+                del self.procs[aid]
+                raise RestartBudgetSpent(f"actor {aid} exited with {rc}: its restart budget is spent ({used} restarts "
+                                         f"within {self.healthy_s:.0f} s of each other)")
+            self.budget_used[aid] = used + 1
+            self.log(f"actor {aid} exited with {rc}: restarting ({used + 1}/{self.max_restarts})")
+            self.start(int(aid[1:]))
+
+
+def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout: float = 300.0) -> bool:
+    """Wait until the learner says in the run log that it listens on `endpoint` (True) or exits (False)."""
+    path, deadline = os.path.join(out, "log.txt"), time.monotonic() + timeout
+    while time.monotonic() < deadline and learner.poll() is None:
+        if os.path.exists(path) and f"learner listening on ['{endpoint}']" in open(path).read():
+            return True
+        time.sleep(0.1)
+    return learner.poll() is None
 
 
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
@@ -229,56 +299,64 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor. Returns the learner's exit code."""
-    endpoint = endpoint or free_endpoint()
+    chosen = endpoint is None
     check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
     log = log or make_log(out)
     py = [sys.executable, "-m", "selfnav"]
-    lcmd = py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed", str(seed)] \
-        + (["--resume"] if resume else []) \
-        + ([] if progress else ["--no-progress"]) + (["--init-from", init[0], "--init-stage", init[1]] if init else []) \
-        + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else [])
-    learner = subprocess.Popen(lcmd)
-    actors: dict[str, subprocess.Popen] = {}
-    restarts = 0
 
-    def start_actor(i: int):
-        aid = f"a{i}"
-        live = ["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else []
-        actors[aid] = subprocess.Popen(py + ["actor", *cfg_args, "--run", run, "--id", aid, "--connect", endpoint,
-                                             "--seed", str(actor_seed(seed, i, restarts)), *live],
-                                       stdout=subprocess.DEVNULL)
+    def start_learner(endpoint: str) -> subprocess.Popen:
+        return subprocess.Popen(py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed",
+                                      str(seed)] + (["--resume"] if resume else [])
+                                + ([] if progress else ["--no-progress"])
+                                + (["--init-from", init[0], "--init-stage", init[1]] if init else [])
+                                + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else []))
 
     def terminated(*_):
         raise KeyboardInterrupt  # SIGTERM (docker stop, a scheduler, kill) stops the run as Ctrl-C does
 
+    learner, actors, budget_spent = None, None, False
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, terminated) if main_thread else None
     try:  # from here on a Ctrl-C or SIGTERM stops whatever has started
-        for i in range(n_actors):
-            start_actor(i)
-        log(f"launched learner (pid {learner.pid}) and {n_actors} actors on {endpoint}")
+        for _ in range(3):  # a port found free can be taken before the learner binds it: then take another
+            endpoint = free_endpoint() if chosen else endpoint
+            learner = start_learner(endpoint)
+            if _wait_listening(learner, out, endpoint) or not chosen or learner.returncode != EXIT_ADDRESS_IN_USE:
+                break
+            log(f"{endpoint} was taken before the learner could listen on it: trying another port")
+        actors = ActorPool(lambda i, seed_i, live: subprocess.Popen(
+            py + ["actor", *cfg_args, "--run", run, "--id", f"a{i}", "--connect", endpoint, "--seed", str(seed_i),
+                  *live], stdout=subprocess.DEVNULL), seed, max_restarts, log,
+            live=lambda i: ["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else [])
+        if learner.poll() is None:
+            for i in range(n_actors):
+                actors.start(i)
+            log(f"launched learner (pid {learner.pid}) and {n_actors} actors on {endpoint}")
         while learner.poll() is None:
-            for aid, proc in list(actors.items()):
-                rc = proc.poll()
-                if rc is not None and rc != 0 and restarts < max_restarts:
-                    restarts += 1
-                    log(f"actor {aid} exited with {rc}: restarting ({restarts}/{max_restarts})")
-                    start_actor(int(aid[1:]))
+            actors.check()
             time.sleep(0.5)
     except KeyboardInterrupt:
         log("Ctrl-C or SIGTERM: stopping learner and actors")
+        if learner is not None:
+            learner.send_signal(signal.SIGTERM)
+    except RestartBudgetSpent as e:
+        log(f"{e}: stopping learner and actors")
         learner.send_signal(signal.SIGTERM)
+        budget_spent = True
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, previous)
-        for proc in actors.values():
+        others = list(actors.procs.values()) if actors is not None else []
+        for proc in others:
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)
         deadline = time.time() + 20
-        for proc in [learner, *actors.values()]:
+        for proc in ([learner] if learner is not None else []) + others:
             try:
                 proc.wait(timeout=max(0.1, deadline - time.time()))
             except subprocess.TimeoutExpired:
                 proc.kill()
-    return learner.returncode
+    if learner is None:
+        return 130  # stopped before the learner started
+    return EXIT_BUDGET_SPENT if budget_spent else learner.returncode

@@ -117,8 +117,9 @@ class ActorWorker:
     """Subscribes to weights and control; publishes walk/traj chunks, heartbeats; holds a liveliness token."""
 
     def __init__(self, transport, core, threaded_send: bool = True, log=_stderr, heartbeat_s: float = 2.0,
-                 live=None):
+                 live=None, clock=time.monotonic):
         self.t, self.core, self.log, self.live = transport, core, log, live
+        self.clock = clock  # the learner timeout's (a test may step it by hand)
         self.drops = RateLimitedLog(log)
         self.inbox = _Inbox(self.drops)
         self.sender = _Sender(transport, core.cfg.runtime.send_queue, self.drops, threaded_send)
@@ -138,14 +139,14 @@ class ActorWorker:
             self.log(f"actor {self.core.id}: learner {'back' if up else 'gone'}")
         self.learner_up = up
         if not up:
-            self._learner_gone_at = time.monotonic()
+            self._learner_gone_at = self.clock()
 
     def _check_learner(self) -> bool:
         """Whether a learner is there to receive chunks; flags learner_lost after the timeout."""
         if self.learner_up is not False:
             return True
         timeout = self.core.cfg.runtime.learner_timeout_s
-        if timeout > 0 and time.monotonic() - self._learner_gone_at > timeout and not self.learner_lost:
+        if timeout > 0 and self.clock() - self._learner_gone_at > timeout and not self.learner_lost:
             self.learner_lost = True
             self.log(f"actor {self.core.id}: no learner for {timeout:g} s, stopping")
         return False

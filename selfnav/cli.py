@@ -132,7 +132,7 @@ def cmd_train(a) -> int:
         print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
-                progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed)
+                progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed, max_restarts=a.max_restarts)
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -140,7 +140,7 @@ def cmd_train(a) -> int:
 def cmd_learner(a) -> int:
     import torch
 
-    from selfnav.runtime.runs import run_learner
+    from selfnav.runtime.runs import EXIT_ADDRESS_IN_USE, AddressInUse, run_learner
 
     torch.set_num_threads(a.threads)
     from selfnav.protocol.transport import ZenohSettings
@@ -148,8 +148,12 @@ def cmd_learner(a) -> int:
     listen = [] if a.listen in ("", "none") else [a.listen]
     mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
     settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [])
-    core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
-                       progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
+    try:
+        core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
+                           progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
+    except AddressInUse as e:
+        print(f"selfnav learner: {e}", file=sys.stderr)
+        return EXIT_ADDRESS_IN_USE
     return 0 if core.stage == "done" else 3
 
 
@@ -320,6 +324,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, default=0, help="run seed: the learner's, and the actors' through it "
                     "(default 0)")
     tr.add_argument("--threads", type=int, default=2, help="torch threads in debug mode (default 2)")
+    tr.add_argument("--max-restarts", type=int, default=10, metavar="N",
+                    help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
+                    "minutes before crashing has its budget back (default 10)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     _init_args(tr)
     _rerun_arg(tr)

@@ -126,11 +126,22 @@ def test_resume_restores_counters_and_weights(tmp_path):
     out = str(tmp_path)
     stopped = run_debug(cfg, 1, out, progress=False, quiet=True,
                         stop_when=lambda c: c.counters["updates_explore"] >= 1)
-    ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=False)
+    ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
     assert ck["counters"]["updates_explore"] == 1 and ck["stage"] == "explore"
-    fresh = LearnerCore(cfg, "debug", out, log=lambda s: None)
+    fresh = LearnerCore(cfg, "debug", out, seed=123, log=lambda s: None)
     fresh.load_checkpoint(os.path.join(out, "checkpoints", "latest.pt"))
     assert dict(fresh.counters) == dict(stopped.counters) == ck["counters"]
+    # the optimiser (Adam moments, step counts), the schedule and both random generators as checkpointed
+    for name, (opt, sched) in fresh.opt.items():
+        want = ck["optim"][name][0]
+        got = opt.state_dict()
+        assert got["param_groups"] == want["param_groups"] and sched.state_dict() == ck["optim"][name][1]
+        assert got["state"].keys() == want["state"].keys()
+        for i in want["state"]:
+            for k, v in want["state"][i].items():
+                assert torch.equal(got["state"][i][k], v), (name, i, k)
+    assert len(ck["optim"]["explore"][0]["state"]) > 0  # the explore optimiser had stepped
+    assert fresh.rng.bit_generator.state == ck["rng"] and torch.equal(torch.get_rng_state(), ck["torch_rng"])
     assert fresh.versions == stopped.versions
     for name, m in fresh.models.items():
         for k, v in m.state_dict().items():
@@ -251,21 +262,20 @@ def test_launcher_stops_everything_on_sigterm(tmp_path):
 
 
 def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
-    """Also: the run seed (--seed 3) reaches the learner and every actor, a restarted actor getting a new one."""
+    """Also: the run seed (--seed 3) reaches the learner and every actor, a restarted actor getting a new one
+    (1000 + 17 i + 100003 * 3 + 10000019 restarts, worked by hand)."""
     import signal
-
-    from selfnav.runtime.runs import actor_seed
 
     run = f"kill{os.getpid()}"
     with _launched(tmp_path, run, "--actors", "2", "--seed", "3", preexec_fn=_sigint_default) as (proc, log):
         assert len(_children_with(f"learner .*--run {run} .*--seed 3( |$)")) == 1
-        assert len(_children_with(f"--run {run} --id a0 .*--seed {actor_seed(3, 0)}( |$)")) == 1
-        victims = _children_with(f"--run {run} --id a1 .*--seed {actor_seed(3, 1)}( |$)")
+        assert len(_children_with(f"--run {run} --id a0 .*--seed 301009( |$)")) == 1
+        victims = _children_with(f"--run {run} --id a1 .*--seed 301026( |$)")
         assert len(victims) == 1
         os.kill(victims[0], signal.SIGKILL)
         assert wait_until(lambda: "actor a1 exited with -9: restarting" in open(log).read(), 30)
         assert wait_until(lambda: open(log).read().count("actor/a1 joined") >= 2, 60)
-        assert len(_children_with(f"--run {run} --id a1 .*--seed {actor_seed(3, 1, restarts=1)}( |$)")) == 1
+        assert len(_children_with(f"--run {run} --id a1 .*--seed 10301045( |$)")) == 1
         _assert_stops(proc, signal.SIGINT, run, log)
 
 
@@ -306,3 +316,46 @@ def test_stage_throughput_from_metrics_rows():
     # explore: 1200 steps in 3 s after the rnet row; navigate: 1000 steps in 5 s after the last explore row
     assert stage_sps(rows) == {"explore": {"updates": 2, "env_steps": 1200, "steps_per_s": 400.0},
                                "navigate": {"updates": 2, "env_steps": 1000, "steps_per_s": 200.0}}
+
+
+def test_a_run_killed_with_sigkill_resumes_without_duplicate_rows_or_temporary_files(tmp_path):
+    """The whole process group (launcher, learner, actors) SIGKILLed after the second exploration update, as a
+    crashed machine would be; `--resume` finishes the run."""
+    import signal
+
+    out = str(tmp_path / "run")
+    run = f"sigkill{os.getpid()}"
+    args = [sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out", out, "--run", run,
+            "--actors", "1", "--no-progress", "--set", "stages.explore_updates=6", "--set", "runtime.checkpoint_every=1"]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
+        assert wait_until(lambda: os.path.exists(os.path.join(out, "metrics.jsonl")) and len(explored()) >= 2, 240)
+        # a row the checkpoint does not cover, and a torn checkpoint write, as a kill at the wrong moment leaves
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        for pid in _children_with(f"--run {run}"):
+            os.kill(pid, signal.SIGKILL)
+    ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
+    rows_before = _rows(out)
+    with open(os.path.join(out, "metrics.jsonl"), "a") as f:
+        f.write(json.dumps({"stage": "explore", "update": ck["counters"]["updates_explore"] + 1}) + "\n")
+    open(os.path.join(out, "checkpoints", ".tmp-abc123latest.pt"), "wb").write(b"half a checkpoint")
+    r = subprocess.run(args + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    log = open(os.path.join(out, "log.txt")).read()
+    assert f"stage {ck['stage']}" in log.split("resumed from")[-1].splitlines()[0]
+    rows = _rows(out)
+    assert rows[:ck["metrics_rows"]] == rows_before[:ck["metrics_rows"]]  # kept as they were
+    for stage in ("explore", "navigate"):
+        ups = [r["update"] for r in rows if r["stage"] == stage]
+        assert ups == sorted(set(ups)) and ups[0] == 1  # strictly increasing: no update counted twice
+    assert [r["update"] for r in rows if r["stage"] == "explore"] == [1, 2, 3, 4, 5, 6]
+    orphaned = [json.loads(line) for line in open(os.path.join(out, "metrics.orphaned.jsonl"))]
+    assert len(orphaned) == len(rows_before) + 1 - ck["metrics_rows"] >= 1  # moved aside, not lost
+    assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
+    for name in os.listdir(os.path.join(out, "checkpoints")):
+        torch.load(os.path.join(out, "checkpoints", name), weights_only=True)  # no pickled code needed

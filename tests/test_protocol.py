@@ -117,30 +117,28 @@ def test_inproc_transport_and_liveliness():
 
 
 def test_actor_stops_collecting_when_its_learner_leaves_and_exits_after_the_timeout():
-    import time
-
     from selfnav.actors.core import ActorCore
     from selfnav.agent.config import preset
     from selfnav.protocol import keys
     from selfnav.runtime.workers import ActorWorker
 
     cfg = preset("tiny")
-    cfg.runtime.learner_timeout_s = 0.3
+    cfg.runtime.learner_timeout_s = 30.0
     bus = InProcBus()
     learner = InProcTransport(bus)
     learner.declare_alive(keys.alive("r", "learner", "0"))
-    logs = []
+    logs, now = [], [100.0]
     worker = ActorWorker(InProcTransport(bus), ActorCore(cfg, 1, "r", "a0", seed=0), threaded_send=False,
-                         log=logs.append)
+                         log=logs.append, clock=lambda: now[0])
     assert worker.learner_up is True
     assert worker.tick() > 0  # stage rnet needs no weights: a walk chunk goes out
     learner.close()
     assert worker.learner_up is False and worker.tick() == 0 and not worker.stopped()
-    deadline = time.monotonic() + 5
-    while not worker.stopped() and time.monotonic() < deadline:
-        worker.tick(wait=0.05)
-    assert worker.stopped() and worker.learner_lost
-    assert any("learner gone" in m for m in logs) and any("no learner" in m for m in logs)
+    now[0] += 29.9  # the clock is the test's: however slow the machine, the timeout is not reached yet
+    assert worker.tick() == 0 and not worker.stopped() and not worker.learner_lost
+    now[0] += 0.2
+    assert worker.tick() == 0 and worker.stopped() and worker.learner_lost
+    assert any("learner gone" in m for m in logs) and any("no learner for 30 s" in m for m in logs)
     worker.close()
 
 
@@ -161,3 +159,34 @@ def test_actor_carries_on_when_its_learner_comes_back():
     InProcTransport(bus).declare_alive(keys.alive("r", "learner", "0"))
     assert worker.learner_up is True and worker.tick() > 0 and not worker.stopped()
     worker.close()
+
+
+def _reheader(buf: bytes, edit) -> bytes:
+    """The message with its JSON header changed by edit(header) and the data section kept byte for byte."""
+    import json
+
+    from selfnav.protocol.codec import _PRE, _pad
+    magic, cver, sver, hlen = _PRE.unpack_from(buf, 0)
+    data0 = _PRE.size + hlen + _pad(_PRE.size + hlen)
+    header = json.loads(buf[_PRE.size:_PRE.size + hlen])
+    edit(header)
+    h = json.dumps(header).encode()
+    pre = _PRE.pack(magic, cver, sver, len(h))
+    return pre + h + b"\0" * _pad(len(pre) + len(h)) + buf[data0:]
+
+
+def test_reheader_alone_changes_nothing():
+    assert np.array_equal(decode(_reheader(encode(traj()), lambda h: None)).arrays["obs"], traj().arrays["obs"])
+
+
+def test_an_array_whose_byte_count_disagrees_with_its_shape_is_rejected():
+    def shrink(h):
+        ent = next(e for e in h["arrays"] if e["name"] == "obs")
+        ent["nbytes"] = 8  # the shape (5, 8, 8, 3) of uint8 needs 960
+    _bad(_reheader(encode(traj()), shrink), "'obs': 8 bytes but shape")
+
+
+def test_an_array_named_twice_is_rejected():
+    def twice(h):  # "t" has the dtype and shape of "actions": the second entry would silently replace the first
+        next(e for e in h["arrays"] if e["name"] == "t")["name"] = "actions"
+    _bad(_reheader(encode(traj()), twice), "'actions' appears twice")

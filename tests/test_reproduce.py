@@ -1,5 +1,6 @@
 import json
 import os
+import time
 
 import numpy as np
 import pytest
@@ -10,14 +11,24 @@ from selfnav.runtime.reproduce import METHODS, StaleRunError, reproduce
 
 def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     out = str(tmp_path)
+    t0 = time.monotonic()
     rep = reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True)
+    wall = time.monotonic() - t0
     for metric in ("spl", "success"):
         assert set(rep["table"][metric]) == set(NAV_ROWS)
         for m in NAV_ROWS:
             assert rep["table"][metric][m]["1"] is not None and rep["table"][metric][m]["mean"] is not None
     assert all(rep["coverage_m2"][m]["1"] > 0 for m in EXPLORE_ROWS)
     assert all(rep["coverage_curves"][m] for m in EXPLORE_ROWS if m != "random")
-    assert len(rep["checks"]) == 7 and all(c["holds"] in (True, False) for c in rep["checks"])
+    # the claims are checked on the report's own means: values and verdicts recomputed here from the table
+    spl = {m: rep["table"]["spl"][m]["mean"] for m in NAV_ROWS}
+    cov = {m: rep["coverage_m2"][m]["mean"] for m in EXPLORE_ROWS}
+    order = ["ours_dense", "ours_sparse", "supervised_nav", "sptm", "random"]
+    want = [([spl[a], spl[b]], spl[a] > spl[b]) for a, b in zip(order, order[1:])]
+    want += [([spl["ours_dense"], spl["random"]], spl["ours_dense"] >= 2 * spl["random"]),
+             ([cov["ours_dense"], cov["supervised_explore"]], cov["ours_dense"] >= 0.9 * cov["supervised_explore"]),
+             ([cov["ours_dense"], cov["ec"]], cov["ours_dense"] > cov["ec"])]
+    assert [(c["values"], c["holds"]) for c in rep["checks"]] == want
     # standard errors over the 3 goals and the coverage episodes, and each claim's margin in them
     assert all(rep["table_se"][k][m]["1"] is not None for k in ("spl", "success") for m in NAV_ROWS)
     assert all(rep["coverage_se"][m]["1"] is not None for m in EXPLORE_ROWS)
@@ -26,7 +37,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert {"train ours_dense", "train sptm", "eval ours_dense", "eval random", "eval memory graph"} <= set(parts)
     g = rep["memory_graph"]["1"]
     assert g["entries"] >= 1 and {"edges", "connected", "spearman", "localisation_m_median"} <= set(g)
-    assert all(v >= 0 for v in parts.values())
+    assert all(v > 0 for v in parts.values()) and sum(parts.values()) <= wall  # the parts ran one after another
     md = open(os.path.join(out, "report.md")).read()
     for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total",
                   "memory graph"):

@@ -132,15 +132,57 @@ def test_r_learns_a_synthetic_walk():
     assert auc > 0.75
 
 
-def test_label_ceiling_is_one_on_distance_labelled_pairs_and_below_on_temporal_ones():
-    from selfnav.learner.rnet_job import collect_walks, geodesic_pairs, label_ceiling, walks_to_pairs
+class _LineGeometry:
+    """Nodes 0..n-1 on a line, 0.5 m apart; the state of a frame is its node (None: off the grid)."""
+
+    def __init__(self, n):
+        self.n = n
+
+    def state_node(self, s):
+        return s
+
+    def distance_field(self, node):
+        return 0.5 * np.abs(np.arange(self.n) - node).astype(float)
+
+
+def _line_env(states):
+    from types import SimpleNamespace
+
+    geo = _LineGeometry(1 + max(s for s in states if s is not None))
+    return SimpleNamespace(unwrapped=SimpleNamespace(geometry=geo)), [SimpleNamespace(states=list(states))]
+
+
+def test_label_ceiling_hand_worked():
+    from selfnav.learner.rnet_job import label_ceiling
+
+    env, walks = _line_env([0, 1, 2, 3, 4, 5, None])
+    # (i, j, label) and the distance between them: 0.5, 1.0, 2.5, 1.5 (labelled reachable), 0.5 (labelled not),
+    # and a frame off the grid (never within any distance)
+    pairs = np.array([(0, 1, 1), (0, 2, 1), (0, 5, 0), (1, 4, 1), (2, 3, 0), (0, 6, 0)])
+    # rule "d <= thr": thr 0.5 -> 3/6 right, 1.0 -> 4/6, 1.5 .. 2.25 -> 5/6, 2.5 and above -> 4/6; the largest
+    # threshold among the best is kept
+    assert label_ceiling(env, walks, pairs) == {"pair_accuracy": 5 / 6, "distance_m": 2.25}
+
+
+def test_geodesic_pairs_are_balanced_and_labelled_by_distance():
+    from selfnav.learner.rnet_job import geodesic_pairs
+
+    env, walks = _line_env(list(range(12)))
+    gp = geodesic_pairs(env, walks, np.random.default_rng(0), 200, near=1.0, far=3.0, anchors=12)
+    assert len(gp) and (gp[:, 2] == 1).sum() == (gp[:, 2] == 0).sum()
+    d = 0.5 * np.abs(gp[:, 0] - gp[:, 1])  # by hand: frame i is at node i
+    assert np.all(d[gp[:, 2] == 1] <= 1.0) and np.all(d[gp[:, 2] == 1] > 0) and np.all(d[gp[:, 2] == 0] >= 3.0)
+
+
+def test_label_ceiling_on_a_real_walk():
+    from selfnav.learner.rnet_job import collect_walks, label_ceiling, walks_to_pairs
 
     cfg = preset("tiny")
     env, walks = collect_walks(3, cfg, 1, 300, seed=0, quiet=True)
     rng = np.random.default_rng(0)
-    gp = geodesic_pairs(env, walks, rng, 200)
-    assert len(gp) and label_ceiling(env, walks, gp)["pair_accuracy"] == 1.0
     _, tp = walks_to_pairs(walks, cfg, 400, rng)
     c = label_ceiling(env, walks, tp)
-    assert 0.5 <= c["pair_accuracy"] <= 1.0 and 0.0 <= c["distance_m"] <= 6.0
+    # positives are <= k = 5 steps apart (at most 5 forward moves of 1 m); negatives >= 25 steps, which a random
+    # walk in a small house often undoes: the ceiling is well above chance and below 1
+    assert 0.6 < c["pair_accuracy"] < 1.0 and 0.25 <= c["distance_m"] <= 6.0
     env.close()

@@ -22,7 +22,11 @@ def test_rnet_train_resume_and_eval_with_the_grouped_sampler(tmp_path):
     r = selfnav("rnet", "eval", str(out), "--json")
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout)
-    assert 0 <= res["pair_accuracy"] <= 1 and 0.5 <= res["temporal"]["label_ceiling"]["pair_accuracy"] <= 1
+    assert json.loads((out / "rnet_eval.json").read_text()) == res
+    t = res["temporal"]
+    assert res["pair_accuracy"] == t["pair_accuracy"] and res["roc_auc"] == t["roc_auc"] and 0 <= t["roc_auc"] <= 1
+    # the fresh walks' temporal labels are far from chance for an oracle that knows where each frame was taken
+    assert 0.6 < t["label_ceiling"]["pair_accuracy"] <= 1
 
 
 def test_rnet_train_names_a_bad_sampler(tmp_path):
