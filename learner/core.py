@@ -7,6 +7,7 @@ on the navigation policy, its CNN starting from the exploration CNN) -> done.
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import time
@@ -23,6 +24,18 @@ from selfnav.protocol.codec import Message, weights_checksum
 from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
 from selfnav.storage.atomic import atomic_save, remove_stale_tmp, trim_jsonl
 
+
+
+def _finite(model: torch.nn.Module) -> bool:
+    return all(bool(torch.isfinite(v).all()) for v in model.state_dict().values() if v.is_floating_point())
+
+
+N_ACTIONS = 3
+"""The env's actions (forward, turn left, turn right)."""
+VALUE_BOUND = 1e6
+"""No reward, value, feature or episode statistic of a sound chunk comes near it (3e38 rewards would overflow)."""
+LOGP_FLOOR = -50.0
+"""Log-probabilities of sampled actions are far above it (a policy assigns e^-50 to no action it samples)."""
 
 
 class LearnerCore:
@@ -52,11 +65,54 @@ class LearnerCore:
         os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
 
     # --- messages in ----------------------------------------------------------------------------------------------
-    def handle(self, msg: Message) -> None:
+    def handle(self, msg: Message, key: str | None = None) -> None:
+        """A decoded walk or traj chunk, from the key `key` (its last segment names the sender). Chunks that do not
+        fit this run are dropped, counted under counters["rejected/<reason>"] and logged at a bounded rate."""
+        reason = self.reject_reason(msg, key)
+        if reason is not None:
+            kind, detail = reason
+            n = self.counters[f"rejected/{kind}"] = self.counters[f"rejected/{kind}"] + 1
+            if n in (1, 10, 100) or n % 1000 == 0:
+                self.log(f"rejected a {msg.type} chunk from {msg.meta.get('actor')!r}: {detail} ({n} {kind} so far)")
+            return
         if msg.type == "walk":
             self._on_walk(msg)
         elif msg.type == "traj":
             self._on_traj(msg)
+
+    def reject_reason(self, msg: Message, key: str | None) -> tuple[str, str] | None:
+        """Why a structurally valid chunk cannot be used by this run, as (kind, detail), or None: its sender, image
+        size, action range, feature width, value bounds and policy version are checked against the run's config."""
+        m, a = msg.meta, msg.arrays
+        if key is not None and key.rsplit("/", 1)[-1] != m["actor"]:
+            return "sender", f"meta.actor {m['actor']!r} is not the sender of {key!r}"
+        H, W = self.cfg.env.height, self.cfg.env.width
+        for name in ("obs", "goal_images"):
+            if name in a and a[name].shape[1:3] != (H, W):
+                return "image_size", f"{name} of {a[name].shape[1]}x{a[name].shape[2]}, this run's views are {H}x{W}"
+        if a["t"].size and a["t"].min() < 0:
+            return "out_of_bounds", "a negative step index"
+        if msg.type == "walk":
+            return None
+        if a["actions"].size and not (0 <= a["actions"].min() and a["actions"].max() < N_ACTIONS):
+            return "action_range", f"actions outside 0..{N_ACTIONS - 1}"
+        D = self.models["rnet"].feat_dim
+        for name in ("mem", "feat", "goal_feats"):
+            if name in a and a[name].shape[1] != D:
+                return "feature_width", f"{name} of width {a[name].shape[1]}, this run's g gives {D}"
+        for name in ("rewards", "values", "last_value", "mem", "feat", "goal_feats"):
+            if name in a and a[name].size and np.abs(a[name]).max() > VALUE_BOUND:
+                return "out_of_bounds", f"{name} beyond +-{VALUE_BOUND:g}"
+        if a["logp"].size and not (a["logp"].max() <= 0 and a["logp"].min() >= LOGP_FLOOR):
+            return "out_of_bounds", f"log-probabilities outside [{LOGP_FLOOR:g}, 0]"
+        if "mem_step" in a and a["mem_step"].size and a["mem_step"].min() < 0:
+            return "out_of_bounds", "a negative memory step"
+        if any(abs(v) > VALUE_BOUND for v in m["episode_stats"].values()):
+            return "out_of_bounds", f"an episode statistic beyond +-{VALUE_BOUND:g}"
+        if m["stage"] in self.versions and m["policy_version"] > max(self.versions[m["stage"]], 0):
+            return "future_version", (f"policy version {m['policy_version']} is ahead of this learner's "
+                                      f"{self.versions[m['stage']]}")
+        return None
 
     def _on_walk(self, msg: Message):
         if self.stage != "rnet" or len(self.walks) >= self.cfg.rnet.n_walks:
@@ -154,7 +210,16 @@ class LearnerCore:
         every = self.cfg.stages.curve_every
         if name == "navigate" and every and self.counters["updates_navigate"] == 0:
             self.save_curve_snapshot()  # the policy before any navigation update
+        before = copy.deepcopy((self.models[name].state_dict(), opt.state_dict(), sched.state_dict()))
         stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo)
+        if not _finite(self.models[name]):  # never published, never checkpointed: back to the weights before it
+            self.models[name].load_state_dict(before[0])
+            opt.load_state_dict(before[1])
+            sched.load_state_dict(before[2])
+            self.counters["updates_discarded_nonfinite"] += 1
+            self.log(f"stage {name}: an update made the weights non-finite; discarded "
+                     f"({self.counters['updates_discarded_nonfinite']} so far)")
+            return []
         self.versions[name] += 1
         self.counters[f"updates_{name}"] += 1
         if name == "navigate" and every and self.counters["updates_navigate"] % every == 0:
@@ -318,6 +383,10 @@ class LearnerCore:
                 "metrics_rows": self.metrics_rows}
 
     def save_checkpoint(self, tag: str | None = None):
+        bad = [k for k, m in self.models.items() if not _finite(m)]
+        if bad:  # (an update that would do this is discarded: this guards every other way in)
+            self.log(f"checkpoint not written: non-finite weights in {bad}")
+            return
         sd = self.state_dict()
         atomic_save(sd, os.path.join(self.out, "checkpoints", "latest.pt"))
         if tag:

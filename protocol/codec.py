@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from selfnav.protocol.schema import OPEN_DTYPES, SCHEMA_VERSION, SCHEMAS
+from selfnav.protocol.schema import COMMANDS, OPEN_DTYPES, REWARD_SOURCES, SCHEMA_VERSION, SCHEMAS, STAGES
 
 MAGIC = b"SNAV"
 CODEC_VERSION = 1
@@ -66,8 +66,52 @@ def encode(msg: Message) -> bytes:
     return b"".join(parts)
 
 
+MAX_DIMS = 8
+"""No message array has more dimensions (an observation chunk has 4)."""
+MAX_META_DEPTH = 16
+_DECODE_KINDS = "biuf"  # bool, signed and unsigned integers, floats: every dtype the schema names
+
+
 def decode(buf: bytes | bytearray | memoryview, max_bytes: int = MAX_MESSAGE_BYTES) -> Message:
-    """Decode and validate; raises ProtocolError naming what is wrong."""
+    """Decode and validate; raises ProtocolError naming what is wrong (and nothing else, whatever the bytes)."""
+    try:
+        return _decode(buf, max_bytes)
+    except ProtocolError:
+        raise
+    except (ValueError, TypeError, OverflowError, RecursionError, MemoryError, KeyError, IndexError) as e:
+        raise ProtocolError(f"malformed message ({type(e).__name__}: {str(e)[:120]})") from None
+
+
+def _entry(ent, limit: int) -> tuple[str, np.dtype, tuple[int, ...], int, int]:
+    """One header array entry, each field checked for type and range before any arithmetic or allocation."""
+    if not isinstance(ent, dict):
+        raise ProtocolError(f"bad array entry: {str(ent)[:80]}")
+    name, dtype, shape, off, nbytes = (ent.get(k) for k in ("name", "dtype", "shape", "offset", "nbytes"))
+    if not isinstance(name, str) or not isinstance(dtype, str):
+        raise ProtocolError(f"bad array entry {str(ent)[:80]}: name and dtype must be strings")
+    if not isinstance(shape, list) or len(shape) > MAX_DIMS or \
+            not all(isinstance(d, int) and not isinstance(d, bool) and 0 <= d <= limit for d in shape):
+        raise ProtocolError(f"array {name!r}: shape must be at most {MAX_DIMS} sizes in [0, {limit}], got "
+                            f"{str(shape)[:80]}")
+    for key, v in (("offset", off), ("nbytes", nbytes)):
+        if not isinstance(v, int) or isinstance(v, bool) or not 0 <= v <= limit:
+            raise ProtocolError(f"array {name!r}: {key} must be an integer in [0, {limit}], got {str(v)[:40]}")
+    try:
+        dt = np.dtype(dtype)
+    except TypeError:
+        raise ProtocolError(f"array {name!r}: unknown dtype {dtype[:40]!r}") from None
+    if dt.kind not in _DECODE_KINDS or dt.itemsize == 0 or dt.byteorder == ">":
+        raise ProtocolError(f"array {name!r}: dtype {dtype[:40]!r} is not a little-endian bool, int or float")
+    count = 1
+    for d in shape:  # Python integers: no int64 wrap-around
+        count *= d
+    if nbytes != count * dt.itemsize:
+        raise ProtocolError(f"array {name!r}: {nbytes} bytes but shape {tuple(shape)} of {dt} needs "
+                            f"{count * dt.itemsize}")
+    return name, dt, tuple(shape), off, nbytes
+
+
+def _decode(buf, max_bytes: int) -> Message:
     mv = memoryview(buf)
     if len(mv) > max_bytes:
         raise ProtocolError(f"oversized: {len(mv)} bytes > limit {max_bytes}")
@@ -86,27 +130,27 @@ def decode(buf: bytes | bytearray | memoryview, max_bytes: int = MAX_MESSAGE_BYT
         header = json.loads(bytes(mv[_PRE.size:_PRE.size + hlen]))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise ProtocolError(f"header is not JSON: {e}") from None
+    except (RecursionError, ValueError) as e:  # nested too deep; an integer of thousands of digits
+        raise ProtocolError(f"header is not acceptable JSON: {type(e).__name__}: {str(e)[:80]}") from None
     if not isinstance(header, dict) or not isinstance(header.get("arrays"), list):
         raise ProtocolError("header must be an object with an 'arrays' list")
     data0 = _PRE.size + hlen + _pad(_PRE.size + hlen)
-    arrays = {}
+    arrays, spans = {}, []
     for ent in header["arrays"]:
-        try:
-            name, dtype, shape = str(ent["name"]), np.dtype(ent["dtype"]), tuple(int(s) for s in ent["shape"])
-            off, nbytes = int(ent["offset"]), int(ent["nbytes"])
-        except (KeyError, TypeError, ValueError) as e:
-            raise ProtocolError(f"bad array entry {ent!r}: {e}") from None
-        if dtype.hasobject or any(s < 0 for s in shape):
-            raise ProtocolError(f"array {name!r}: invalid dtype or shape")
-        expect = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
-        if nbytes != expect:
-            raise ProtocolError(f"array {name!r}: {nbytes} bytes but shape {shape} of {dtype} needs {expect}")
-        if off < 0 or data0 + off + nbytes > len(mv):
+        name, dtype, shape, off, nbytes = _entry(ent, len(mv))
+        if data0 + off + nbytes > len(mv):
             raise ProtocolError(f"truncated: array {name!r} runs past the end of the message")
         if name in arrays:
             raise ProtocolError(f"array {name!r} appears twice")
-        arrays[name] = np.frombuffer(mv, dtype=dtype, count=int(np.prod(shape, dtype=np.int64)),
-                                     offset=data0 + off).reshape(shape)
+        spans.append((off, off + nbytes, name))
+        a = np.frombuffer(mv, dtype=dtype, count=nbytes // dtype.itemsize, offset=data0 + off).reshape(shape)
+        if dtype.kind == "b" and a.size and a.view(np.uint8).max() > 1:
+            raise ProtocolError(f"array {name!r}: bool bytes other than 0 and 1")
+        arrays[name] = a
+    spans.sort()
+    for (_, end, first), (start, _, second) in zip(spans, spans[1:]):
+        if start < end:
+            raise ProtocolError(f"arrays {first!r} and {second!r} overlap in the data section")
     msg = Message(str(header.get("type")), header.get("meta"), arrays)
     _validate(msg.type, msg.meta, msg.arrays)
     return msg
@@ -125,6 +169,7 @@ def _validate(mtype, meta, arrays):
         if (typ is int and (isinstance(v, bool) or not isinstance(v, int))) or not isinstance(v, typ):
             raise ProtocolError(f"{mtype}: meta field {key!r} must be {typ.__name__}, got {type(v).__name__}")
     _check_numbers(mtype, meta)
+    _check_meaning(mtype, meta)
     sizes: dict[str, int] = {}
     if schema["open_arrays"]:
         for name, a in arrays.items():
@@ -161,15 +206,38 @@ def _validate(mtype, meta, arrays):
             raise ProtocolError(f"weights: checksum mismatch ({meta['checksum'][:12]}... != {digest[:12]}...)")
 
 
-def _check_numbers(mtype, obj, path="meta"):
+def _check_meaning(mtype, meta):
+    """What the schema's types cannot say: counters and versions are not negative, stages and commands are known,
+    episode statistics are numbers."""
+    for key, typ in SCHEMAS[mtype]["meta"].items():
+        if typ is int and meta[key] < 0:
+            raise ProtocolError(f"{mtype}: meta field {key!r} must not be negative, got {meta[key]}")
+    if "stage" in meta and mtype in ("traj", "control"):
+        allowed = STAGES if mtype == "control" else ("explore", "navigate")
+        if meta["stage"] not in allowed:
+            raise ProtocolError(f"{mtype}: unknown stage {meta['stage'][:40]!r}, expected one of {allowed}")
+    if mtype == "control" and meta["command"] not in COMMANDS:
+        raise ProtocolError(f"control: unknown command {meta['command'][:40]!r}, expected one of {COMMANDS}")
+    if mtype == "traj":
+        bad = [k for k, v in meta["episode_stats"].items() if isinstance(v, bool) or not isinstance(v, (int, float))]
+        if bad:
+            raise ProtocolError(f"traj: episode_stats {sorted(bad)[:5]} must be numbers")
+        if meta["sources"] != list(REWARD_SOURCES):
+            raise ProtocolError(f"traj: reward sources {str(meta['sources'])[:80]} are not this build's "
+                                f"{list(REWARD_SOURCES)}")
+
+
+def _check_numbers(mtype, obj, path="meta", depth=0):
+    if depth > MAX_META_DEPTH:
+        raise ProtocolError(f"{mtype}: {path} is nested deeper than {MAX_META_DEPTH} levels")
     if isinstance(obj, float) and obj != obj or isinstance(obj, float) and obj in (float("inf"), float("-inf")):
         raise ProtocolError(f"{mtype}: {path} is not finite")
     if isinstance(obj, dict):
         for k, v in obj.items():
-            _check_numbers(mtype, v, f"{path}.{k}")
+            _check_numbers(mtype, v, f"{path}.{k}", depth + 1)
     elif isinstance(obj, list):
         for i, v in enumerate(obj):
-            _check_numbers(mtype, v, f"{path}[{i}]")
+            _check_numbers(mtype, v, f"{path}[{i}]", depth + 1)
 
 
 def weights_checksum(arrays: dict[str, np.ndarray]) -> str:

@@ -234,8 +234,8 @@ class LearnerWorker:
                 self.publish(self.core.current_weights() + [self.core.control()])
         for _, msg in self.stats_inbox.drain():
             self.actors[msg.meta["id"]] = msg.meta["values"]
-        for _, msg in self.inbox.drain(wait):
-            self.core.handle(msg)
+        for key, msg in self.inbox.drain(wait):
+            self.core.handle(msg, key)
         out = self.core.step()
         self.publish(out)
         now = time.monotonic()

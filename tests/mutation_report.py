@@ -1,0 +1,91 @@
+"""`make mutation`'s report: mutmut's verdicts per module, the kill ratio against the 85% target, and every survivor
+with its one-line diff and the explanation in tests/mutation_explained.json (or "UNEXPLAINED").
+
+    python tests/mutation_report.py [--out docs/mutation.md]   (run from the repository root, after `mutmut run`)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+from collections import Counter, defaultdict
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MUTMUT = os.path.join(os.path.dirname(sys.executable), "mutmut")
+TARGET = 0.85
+KILLED = {"killed", "timeout", "segfault"}  # the tests noticed: a mutant that hangs or crashes them is caught
+EXPLAINED = os.path.join(ROOT, "tests", "mutation_explained.json")
+
+
+def verdicts() -> dict[str, str]:
+    out = subprocess.run([MUTMUT, "results", "--all", "true"], cwd=ROOT, capture_output=True, text=True, check=True)
+    rows = {}
+    for line in out.stdout.splitlines():
+        m = re.match(r"\s*(\S+): (.+)$", line)
+        if m:
+            rows[m.group(1)] = m.group(2).strip()
+    if not rows:
+        raise SystemExit("mutmut reported no mutants: run `mutmut run` first (make mutation does)")
+    return rows
+
+
+def module_of(name: str) -> str:
+    return name.split(".x_")[0].split(".xǁ")[0]
+
+
+def diff_line(name: str) -> str:
+    """The mutated line of a mutant, as `- old` / `+ new`."""
+    out = subprocess.run([MUTMUT, "show", name], cwd=ROOT, capture_output=True, text=True).stdout
+    minus = [ln[1:].strip() for ln in out.splitlines() if ln.startswith("-") and not ln.startswith("---")]
+    plus = [ln[1:].strip() for ln in out.splitlines() if ln.startswith("+") and not ln.startswith("+++")]
+    return f"`{' / '.join(minus)[:110]}` -> `{' / '.join(plus)[:110]}`"
+
+
+def report(rows: dict[str, str], explained: dict[str, str]) -> tuple[str, bool]:
+    per = defaultdict(Counter)
+    for name, v in rows.items():
+        per[module_of(name)][v] += 1
+    lines = ["# Mutation testing", "", "Written by `make mutation` (mutmut 3.10, `tests/mutation_report.py`); the modules "
+             "and tests are `[tool.mutmut]` in pyproject.toml. A mutant counts as killed when a test failed, hung or "
+             "crashed; `no tests` means no selected test runs the mutated function.", "",
+             "| module | mutants | killed | survived | no tests | killed % |", "|---|---|---|---|---|---|"]
+    tot = Counter()
+    for mod in sorted(per):
+        c = per[mod]
+        n, k = sum(c.values()), sum(c[v] for v in KILLED)
+        tot += c
+        lines.append(f"| {mod} | {n} | {k} | {c['survived']} | {c['no tests']} | {100 * k / n:.1f} |")
+    n, k = sum(tot.values()), sum(tot[v] for v in KILLED)
+    ratio = k / n
+    lines.append(f"| **all** | {n} | {k} | {tot['survived']} | {tot['no tests']} | **{100 * ratio:.1f}** |")
+    survivors = sorted(name for name, v in rows.items() if v not in KILLED)
+    unexplained = [s for s in survivors if s not in explained]
+    lines += ["", f"Target: at least {100 * TARGET:.0f}% killed, every survivor explained. "
+              f"{'Met' if ratio >= TARGET and not unexplained else 'Not met'}: {100 * ratio:.1f}% killed, "
+              f"{len(unexplained)} survivors unexplained.", "", "## Survivors", ""]
+    for s in survivors:
+        lines.append(f"- `{s}` ({rows[s]}): {diff_line(s)}. {explained.get(s, '**UNEXPLAINED**')}")
+    return "\n".join(lines) + "\n", ratio >= TARGET and not unexplained
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=None, help="write the report here (default: print it)")
+    a = ap.parse_args(argv)
+    explained = json.load(open(EXPLAINED)) if os.path.exists(EXPLAINED) else {}
+    text, ok = report(verdicts(), explained)
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(text)
+        print(f"wrote {a.out}: {text.splitlines()[-1] if not ok else 'target met'}")
+    else:
+        print(text)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
