@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: demo test install clean bench lint
+.PHONY: demo test install clean bench lint mutation
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,6 +28,15 @@ test: $(STAMP)
 # The import-linter contract alone (make test runs it too, in tests/test_layers.py).
 lint: $(STAMP)
 	$(PY) tests/layers.py
+
+# Mutation testing of the pure modules ([tool.mutmut] in pyproject): about an hour on 2 cores; not part of make test.
+# Writes docs/mutation.md (kill ratio per module, every survivor with its explanation); fails below 85% or with a
+# survivor that tests/mutation_explained.json does not explain.
+mutation: $(STAMP)
+	$(PY) -m pip install -q -e '.[mutation]'
+	rm -rf mutants
+	OMP_NUM_THREADS=1 SELFNAV_FUZZ_EXAMPLES=200 $(VENV)/bin/mutmut run --max-children 2
+	$(PY) tests/mutation_report.py --out docs/mutation.md
 
 bench: $(STAMP)
 	$(VENV)/bin/selfnav bench env --json

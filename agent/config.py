@@ -185,6 +185,14 @@ class RuntimeConfig:
     """An actor whose learner's liveliness token has gone stops collecting at once (nobody would receive the data)
     and exits after this many seconds without it; a learner back in time (--resume) is simply carried on with.
     0 waits forever."""
+    unfinished_mb: int = 256
+    """Bytes the learner keeps of episodes (and walks) whose last chunk has not come; past it, the oldest
+    unfinished ones are dropped (counted as `evicted_unfinished`)."""
+    inbox_mb: int = 512
+    """Bytes of decoded chunks waiting for the learner; past it, arriving chunks are dropped (`inbox_full`)."""
+    no_actor_timeout_s: float = 0.0
+    """The learner stops (checkpointed; `selfnav learner` exits with 3) after this long with no actor alive (none
+    joined yet, or all gone); 0 waits forever, for actors started by hand or restarted by compose."""
 
 
 @dataclass

@@ -26,6 +26,10 @@ from selfnav.storage.atomic import atomic_save, remove_stale_tmp, trim_jsonl
 
 
 
+def _nbytes(msg: Message) -> int:
+    return sum(np.asarray(a).nbytes for a in msg.arrays.values())
+
+
 def _finite(model: torch.nn.Module) -> bool:
     return all(bool(torch.isfinite(v).all()) for v in model.state_dict().values() if v.is_floating_point())
 
@@ -55,6 +59,7 @@ class LearnerCore:
         self.walk_parts: dict[tuple, list] = {}
         self.walks: list[np.ndarray] = []
         self.partial: dict[tuple, list[Message]] = {}
+        self.unfinished_bytes = 0  # of walk_parts and partial together
         self.episodes: list[dict] = []
         self.history: list[dict] = []
         self.metrics_rows = 0  # lines of metrics.jsonl this run has written (a checkpoint keeps the count)
@@ -122,12 +127,15 @@ class LearnerCore:
         parts = self.walk_parts.setdefault(key, [])
         if msg.meta["chunk"] != len(parts):
             self.counters["walks_incomplete"] += 1  # a chunk went missing: drop the walk, it would mislabel pairs
-            del self.walk_parts[key]
+            self._drop_unfinished(self.walk_parts, key)
             return
         parts.append(np.array(msg.arrays["obs"]))
+        self._grew(parts[-1].nbytes)
         self.counters["env_steps"] += len(msg.arrays["obs"])
         if msg.meta["last"]:
-            self.walks.append(np.concatenate(self.walk_parts.pop(key)))
+            frames = self.walk_parts.pop(key)
+            self.unfinished_bytes -= sum(f.nbytes for f in frames)
+            self.walks.append(np.concatenate(frames))
 
     def _on_traj(self, msg: Message):
         m = msg.meta
@@ -138,12 +146,28 @@ class LearnerCore:
         parts = self.partial.setdefault(key, [])
         if m["chunk"] != len(parts):
             self.counters["episodes_incomplete"] += 1
-            del self.partial[key]
+            self._drop_unfinished(self.partial, key)
             return
         parts.append(msg)
+        self._grew(_nbytes(msg))
         self.counters["env_steps"] += len(msg.arrays["actions"])
         if m["last"]:
-            self.episodes.append(self._assemble(self.partial.pop(key)))
+            chunks = self.partial.pop(key)
+            self.unfinished_bytes -= sum(_nbytes(c) for c in chunks)
+            self.episodes.append(self._assemble(chunks))
+
+    def _drop_unfinished(self, store: dict, key) -> None:
+        parts = store.pop(key, [])
+        self.unfinished_bytes -= sum(p.nbytes if isinstance(p, np.ndarray) else _nbytes(p) for p in parts)
+
+    def _grew(self, n: int) -> None:
+        """Count n more unfinished bytes; past runtime.unfinished_mb, drop the oldest unfinished walks/episodes."""
+        self.unfinished_bytes += n
+        limit = self.cfg.runtime.unfinished_mb * 2**20
+        while self.unfinished_bytes > limit and (self.walk_parts or self.partial):
+            store = self.walk_parts if self.walk_parts else self.partial
+            self._drop_unfinished(store, next(iter(store)))  # dicts keep arrival order: the oldest first
+            self.counters["evicted_unfinished"] += 1
 
     def _assemble(self, chunks: list[Message]) -> dict:
         """One episode from its chunks; each step keeps the policy version that produced it."""
@@ -362,6 +386,7 @@ class LearnerCore:
         self.stage = stage
         self._t_stage = time.time()
         self.episodes, self.partial = [], {}
+        self.unfinished_bytes = sum(f.nbytes for parts in self.walk_parts.values() for f in parts)
         self.save_checkpoint(tag=f"stage_{stage}")
 
     def _record(self, row: dict):
@@ -426,3 +451,4 @@ class LearnerCore:
         self._forget_after_checkpoint(ck.get("metrics_rows"))
         self.paused = False
         self.walks, self.walk_parts, self.partial, self.episodes = [], {}, {}, []
+        self.unfinished_bytes = 0

@@ -12,6 +12,7 @@ Key expressions use Zenoh's syntax (`*` one chunk, `**` any number); the in-proc
 from __future__ import annotations
 
 import json
+import os
 import re
 import threading
 import time
@@ -30,12 +31,56 @@ class ZenohSettings:
     connect: list[str] = field(default_factory=list)
     """Endpoints to connect to (the learner's, or a router's)."""
     multicast_scouting: bool = False
+    gossip_scouting: bool = False
+    """Learn of further peers through the ones connected (off: a process talks only to the endpoints it names)."""
     user: str | None = None
     password: str | None = None
+    auth_file: str | None = None
+    """A credentials file (`user:password` lines, see `read_auth_file`): this process presents its first entry
+    and admits only the peers that present one of them (zenoh's usrpwd authentication). None: no authentication."""
+    require_peer: bool = True
+    """With connect endpoints: fail (ConnectError) unless a peer or router is reached within open_timeout_s."""
     extra_json5: dict = field(default_factory=dict)
     """Further zenoh config entries, key path -> JSON5 value text."""
     open_timeout_s: float = 30.0
     """How long to keep retrying when the endpoint to connect to is not up yet (a router or learner starting)."""
+
+
+class AuthFileError(ValueError):
+    """A credentials file is missing or malformed."""
+
+
+class ConnectError(ConnectionError):
+    """No peer or router was reached at the endpoints to connect to."""
+
+
+def read_auth_file(path: str) -> list[tuple[str, str]]:
+    """The `user:password` entries of a credentials file (one per line; blank lines and # comments skipped)."""
+    if not os.path.isfile(path):
+        raise AuthFileError(f"credentials file {path!r} does not exist")
+    entries = []
+    for n, line in enumerate(open(path, encoding="utf-8").read().splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        user, sep, password = line.partition(":")
+        if not sep or not user or not password:
+            raise AuthFileError(f"{path} line {n}: expected user:password")
+        entries.append((user, password))
+    if not entries:
+        raise AuthFileError(f"credentials file {path!r} holds no user:password line")
+    return entries
+
+
+def write_auth_file(path: str) -> str:
+    """A fresh credentials file with one random entry, readable by its owner only; returns path."""
+    import secrets
+
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(fd, "w") as f:
+        f.write(f"selfnav:{secrets.token_urlsafe(24)}\n")
+    return path
 
 
 def zenoh_config(s: ZenohSettings):
@@ -49,10 +94,15 @@ def zenoh_config(s: ZenohSettings):
     c.insert_json5("listen/endpoints", json.dumps(list(s.listen)))
     c.insert_json5("connect/endpoints", json.dumps(list(s.connect)))
     c.insert_json5("scouting/multicast/enabled", json.dumps(bool(s.multicast_scouting)))
+    c.insert_json5("scouting/gossip/enabled", json.dumps(bool(s.gossip_scouting)))
     c.insert_json5("transport/link/rx/max_message_size", str(MAX_MESSAGE_BYTES))
-    if s.user is not None:
-        c.insert_json5("transport/auth/usrpwd/user", json.dumps(s.user))
-        c.insert_json5("transport/auth/usrpwd/password", json.dumps(s.password or ""))
+    user, password = s.user, s.password
+    if s.auth_file is not None:
+        user, password = read_auth_file(s.auth_file)[0]
+        c.insert_json5("transport/auth/usrpwd/dictionary_file", json.dumps(os.path.abspath(s.auth_file)))
+    if user is not None:
+        c.insert_json5("transport/auth/usrpwd/user", json.dumps(user))
+        c.insert_json5("transport/auth/usrpwd/password", json.dumps(password or ""))
     for k, v in s.extra_json5.items():
         c.insert_json5(k, v)
     return c
@@ -69,12 +119,26 @@ class ZenohTransport:
                 self.session = zenoh.open(zenoh_config(settings))
                 break
             except zenoh.ZError as e:
-                if "Unable to connect" not in str(e) or time.monotonic() > deadline:
+                if "Unable to connect" not in str(e):
                     raise
+                if time.monotonic() > deadline:
+                    raise ConnectError(self._unreached(settings)) from None
                 time.sleep(0.5)
+        if settings.connect and settings.mode != "router" and settings.require_peer:
+            while not (list(self.session.info.peers_zid()) or list(self.session.info.routers_zid())):
+                if time.monotonic() > deadline:
+                    self.session.close()
+                    raise ConnectError(self._unreached(settings))
+                time.sleep(0.05)
         self._pubs: dict[str, object] = {}
         self._keep: list[object] = []
         self._lock = threading.Lock()
+
+    @staticmethod
+    def _unreached(s: ZenohSettings) -> str:
+        why = "the credentials are wrong" if s.auth_file or s.user else "it requires credentials (--auth FILE)"
+        return (f"reached no peer or router at {s.connect} within {s.open_timeout_s:g} s: nothing listens there, or "
+                f"{why}")
 
     def put(self, key: str, payload: bytes):
         with self._lock:

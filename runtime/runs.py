@@ -18,7 +18,8 @@ from selfnav.agent.config import Config
 from selfnav.dashboards.live import LiveView
 from selfnav.dashboards.mcap_record import WireRecorder
 from selfnav.learner.core import LearnerCore
-from selfnav.protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
+from selfnav.protocol.transport import (InProcBus, InProcTransport, ZenohSettings, ZenohTransport, read_auth_file,
+                                        write_auth_file)
 from selfnav.runtime.workers import ActorWorker, LearnerWorker
 from selfnav.storage.atomic import atomic_write_text
 
@@ -295,15 +296,22 @@ def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout:
 
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
-           rerun: str | None = None, seed: int = 0) -> int:
+           rerun: str | None = None, seed: int = 0, auth: str | None = None) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
-    `actor_seed`, every actor. Returns the learner's exit code."""
+    `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
+    OUT/auth.txt, kept on resume). Returns the learner's exit code."""
     chosen = endpoint is None
     check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
     log = log or make_log(out)
+    if auth is None:
+        auth = os.path.join(out, "auth.txt")
+        if not os.path.exists(auth):
+            write_auth_file(auth)
+    read_auth_file(auth)  # a malformed file is named before anything starts
     py = [sys.executable, "-m", "selfnav"]
+    cfg_args = [*cfg_args, "--auth", auth]
 
     def start_learner(endpoint: str) -> subprocess.Popen:
         return subprocess.Popen(py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed",

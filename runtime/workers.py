@@ -37,16 +37,29 @@ def _stderr(text):
 
 
 class _Inbox:
-    """Decodes on arrival (the transport's thread); invalid messages are dropped, counted and logged."""
+    """Decodes on arrival (the transport's thread); invalid messages are dropped, counted and logged, and so are
+    messages that arrive while `max_bytes` of them wait to be drained."""
 
-    def __init__(self, drops: RateLimitedLog):
+    def __init__(self, drops: RateLimitedLog, max_bytes: int | None = None):
         self.q: queue.Queue = queue.Queue()
         self.drops = drops
+        self.max_bytes, self.bytes = max_bytes, 0
+        self._lock = threading.Lock()
 
     def __call__(self, key: str, payload: bytes):
+        n = len(payload)
+        with self._lock:
+            full = self.max_bytes is not None and self.bytes + n > self.max_bytes
+            if not full:
+                self.bytes += n
+        if full:
+            self.drops("inbox_full", f"dropped a message on {key}: {self.bytes} bytes wait to be handled")
+            return
         try:
-            self.q.put((key, decode(payload)))
+            self.q.put((key, decode(payload), n))
         except ProtocolError as e:
+            with self._lock:
+                self.bytes -= n
             self.drops("invalid", f"dropped an invalid message on {key}: {e}")
 
     def drain(self, timeout: float = 0.0):
@@ -57,7 +70,9 @@ class _Inbox:
                 out.append(self.q.get_nowait())
         except queue.Empty:
             pass
-        return out
+        with self._lock:
+            self.bytes -= sum(n for _, _, n in out)
+        return [(key, msg) for key, msg, _ in out]
 
 
 class _Sender:
@@ -200,13 +215,20 @@ class LearnerWorker:
     def __init__(self, transport, core, log=_stderr, control_every_s: float = 1.0, progress=None):
         self.t, self.core, self.log = transport, core, log
         self.drops = RateLimitedLog(log)
-        self.inbox = _Inbox(self.drops)
-        self.stats_inbox = _Inbox(self.drops)
+        self.inbox = _Inbox(self.drops, max_bytes=core.cfg.runtime.inbox_mb * 2**20)
+        self.stats_inbox = _Inbox(self.drops, max_bytes=16 * 2**20)
         self.actors: dict[str, dict] = {}
         self.joined: queue.Queue = queue.Queue()
         self.control_every_s = control_every_s
         self._last_control = 0.0
         self.progress = progress
+        self.clock = time.monotonic
+        self.alive: set[str] = set()
+        self._no_actor_since = self.clock()
+        self.gave_up = False  # stopped by runtime.no_actor_timeout_s
+        self._welcome_due = False  # joins since the last weights broadcast
+        self._last_welcome = -1e9
+        self.welcome_every_s = 1.0  # one broadcast for any number of joins within this window
         run = core.run
         transport.subscribe(keys.all_of(run, "walk"), self.inbox)
         transport.subscribe(keys.all_of(run, "traj"), self.inbox)
@@ -226,12 +248,28 @@ class LearnerWorker:
             elif m.type == "control":
                 self.t.put(keys.control(self.core.run), encode(m))
 
-    def poll(self, wait: float = 0.0) -> None:
+    def _membership(self) -> None:
         while not self.joined.empty():
             who, up = self.joined.get()
             self.log(f"{who} {'joined' if up else 'left'}")
-            if up:  # a newcomer needs the current weights and stage
-                self.publish(self.core.current_weights() + [self.core.control()])
+            if up:
+                self.alive.add(who)
+                self._welcome_due = True
+            else:
+                self.alive.discard(who)
+        now = self.clock()
+        if self._welcome_due and now - self._last_welcome >= self.welcome_every_s:
+            self._welcome_due, self._last_welcome = False, now  # newcomers need the current weights and stage
+            self.publish(self.core.current_weights() + [self.core.control()])
+        if self.alive:
+            self._no_actor_since = now
+        timeout = self.core.cfg.runtime.no_actor_timeout_s
+        if timeout > 0 and now - self._no_actor_since > timeout and not self.gave_up:
+            self.gave_up = True
+            self.log(f"no actor alive for {timeout:g} s: stopping (resume with --resume once actors can run)")
+
+    def poll(self, wait: float = 0.0) -> None:
+        self._membership()
         for _, msg in self.stats_inbox.drain():
             self.actors[msg.meta["id"]] = msg.meta["values"]
         for key, msg in self.inbox.drain(wait):
@@ -247,6 +285,6 @@ class LearnerWorker:
 
     def run(self, stop: threading.Event | None = None):
         self.publish(self.core.current_weights() + [self.core.control()])
-        while self.core.stage != "done" and not (stop and stop.is_set()):
+        while self.core.stage != "done" and not (stop and stop.is_set()) and not self.gave_up:
             self.poll(wait=0.05)
         self.publish([self.core.control()])

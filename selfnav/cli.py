@@ -112,6 +112,14 @@ def _rerun_arg(p):
                    "127.0.0.1`), or a .rrd file (debug mode)")
 
 
+def _auth_arg(p, train: bool = False):
+    extra = (" (default: a fresh secret in RUN/auth.txt for the processes this command starts)" if train else
+             " (default: none; give every process of a run the same file)")
+    p.add_argument("--auth", default=None, metavar="FILE",
+                   help="Zenoh user/password authentication: FILE holds user:password lines; this process presents "
+                   "the first and admits only peers that present one of them" + extra)
+
+
 def _init_args(p):
     p.add_argument("--init-from", default=None, metavar="CHECKPOINT",
                    help="start from another run's checkpoint (its R, and its exploration policy for navigate)")
@@ -132,7 +140,8 @@ def cmd_train(a) -> int:
         print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
-                progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed, max_restarts=a.max_restarts)
+                progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed, max_restarts=a.max_restarts,
+                auth=a.auth)
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -147,7 +156,7 @@ def cmd_learner(a) -> int:
 
     listen = [] if a.listen in ("", "none") else [a.listen]
     mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
-    settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [])
+    settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [], auth_file=a.auth)
     try:
         core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
                            progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
@@ -167,7 +176,7 @@ def cmd_actor(a) -> int:
     from selfnav.protocol.transport import ZenohSettings
 
     run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
-              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun)
+              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth), rerun=a.rerun)
     return 0
 
 
@@ -176,7 +185,7 @@ def cmd_router(a) -> int:
 
     from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 
-    t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen))
+    t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen, auth_file=a.auth))
     print(f"zenoh router listening on {a.listen}; Ctrl-C to stop", file=sys.stderr)
     try:
         while True:
@@ -257,12 +266,24 @@ def cmd_dashboard(a) -> int:
     return 0
 
 
+def cmd_auth_new(a) -> int:
+    from selfnav.protocol.transport import write_auth_file
+
+    if os.path.exists(a.file) and not a.force:
+        raise SystemExit(f"selfnav auth new: {a.file} exists (pass --force to replace it; every process of a run "
+                         "must then get the new one)")
+    write_auth_file(a.file)
+    print(f"wrote {a.file} (one user:password entry, readable by you only): pass --auth {a.file} to every process")
+    return 0
+
+
 def cmd_record(a) -> int:
     from selfnav.dashboards.mcap_record import record_live
     from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 
     print(f"recording selfnav/{a.run}/** to {a.out}; Ctrl-C to stop", file=sys.stderr)
-    res = record_live(ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect])), a.run, a.out,
+    res = record_live(ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth)), a.run,
+                      a.out,
                       seconds=a.seconds)
     print(json.dumps(res))
     return 0
@@ -328,6 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
                     "minutes before crashing has its budget back (default 10)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _auth_arg(tr, train=True)
     _init_args(tr)
     _rerun_arg(tr)
     tr.set_defaults(fn=cmd_train)
@@ -345,6 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     le.add_argument("--seed", type=int, default=0)
     le.add_argument("--threads", type=int, default=2, help="torch threads (default 2: R trains while actors wait)")
     le.add_argument("--no-progress", action="store_true")
+    _auth_arg(le)
     _init_args(le)
     _rerun_arg(le)
     le.set_defaults(fn=cmd_learner)
@@ -355,6 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument("--id", default="a0", help="actor id (letters, digits, _ - .); 'auto' uses the host name")
     ac.add_argument("--connect", default="tcp/127.0.0.1:7447", help="learner or router endpoint")
     ac.add_argument("--seed", type=int, default=1)
+    _auth_arg(ac)
     ac.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
                     help="peer (default: straight to the learner) or client (through a router)")
     _rerun_arg(ac)
@@ -362,6 +386,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ro = sub.add_parser("router", help="run a Zenoh router from Python (for a router topology)")
     ro.add_argument("--listen", action="append", default=None, help="endpoint(s) (default tcp/127.0.0.1:7447)")
+    _auth_arg(ro)
     ro.set_defaults(fn=cmd_router)
 
     ev = sub.add_parser("eval", help="coverage, success and SPL of a trained run on an eval set")
@@ -406,12 +431,20 @@ def build_parser() -> argparse.ArgumentParser:
     db.add_argument("--steps", type=int, default=None, help="episode steps (default: the preset's exploration)")
     db.set_defaults(fn=cmd_dashboard)
 
+    au = sub.add_parser("auth", help="credentials for Zenoh user/password authentication").add_subparsers(
+        dest="sub", required=True, metavar="ACTION")
+    an = au.add_parser("new", help="write a fresh credentials file (a random user:password entry, mode 600)")
+    an.add_argument("file")
+    an.add_argument("--force", action="store_true", help="replace an existing file")
+    an.set_defaults(fn=cmd_auth_new)
+
     rc = sub.add_parser("record", help="record a live run's wire traffic to MCAP (one channel per key)")
     rc.add_argument("--run", default="run")
     rc.add_argument("--connect", default="tcp/127.0.0.1:7447", help="learner or router endpoint")
     rc.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer")
     rc.add_argument("--out", required=True, help="MCAP file")
     rc.add_argument("--seconds", type=float, default=None, help="stop after this long (default: Ctrl-C)")
+    _auth_arg(rc)
     rc.set_defaults(fn=cmd_record)
     rp2 = sub.add_parser("replay", help="read an MCAP recording back, validating every message")
     rp2.add_argument("file")
@@ -443,6 +476,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    from selfnav.protocol.transport import AuthFileError, ConnectError
     from selfnav.runtime.runs import check_fresh
 
     if args.cmd in ("train", "learner"):
@@ -458,6 +492,9 @@ def main(argv=None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except FileNotFoundError as e:  # a missing run folder, checkpoint or eval set: name it, no traceback
+        print(f"selfnav {args.cmd}: {e}", file=sys.stderr)
+        return 2
+    except (AuthFileError, ConnectError) as e:  # credentials, or nobody to talk to
         print(f"selfnav {args.cmd}: {e}", file=sys.stderr)
         return 2
 

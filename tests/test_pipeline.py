@@ -152,13 +152,16 @@ def test_resume_restores_counters_and_weights(tmp_path):
 
 
 def test_router_topology_as_in_compose(tmp_path):
-    """The compose layout without Docker: a Python Zenoh router; learner and actor both connect to it."""
+    """The compose layout without Docker: a Python Zenoh router; learner and actor both connect to it, every process
+    with the same credentials file (as compose mounts deploy/auth.txt)."""
+    from selfnav.protocol.transport import write_auth_file
     from selfnav.runtime.runs import free_endpoint
 
     ep = free_endpoint()
+    auth = write_auth_file(str(tmp_path / "auth.txt"))
     py = [sys.executable, "-m", "selfnav"]
-    common = ["--preset", "tiny", "--house", "1", "--run", "routed"]
-    router = subprocess.Popen(py + ["router", "--listen", ep], stderr=subprocess.DEVNULL)
+    common = ["--preset", "tiny", "--house", "1", "--run", "routed", "--auth", auth]
+    router = subprocess.Popen(py + ["router", "--listen", ep, "--auth", auth], stderr=subprocess.DEVNULL)
     actor = learner = None
     try:
         learner = subprocess.Popen(py + ["learner", *common, "--out", str(tmp_path), "--listen", "none", "--connect",

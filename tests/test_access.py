@@ -1,0 +1,137 @@
+"""Access control on loopback: zenoh user/password from a credentials file. A stranger without credentials can
+neither steer the actors nor feed the learner, in the peer and in the router topology."""
+
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+
+from selfnav.protocol import keys
+from selfnav.protocol.codec import Message, decode, encode, weights_checksum
+from selfnav.protocol.transport import (AuthFileError, ConnectError, ZenohSettings, ZenohTransport, read_auth_file,
+                                        write_auth_file)
+from selfnav.runtime.runs import free_endpoint
+from tests.conftest import wait_until
+
+RUN = "acc"
+
+
+def _weights(v):
+    w = {"a": np.full(3, float(v), np.float32)}
+    return encode(Message("weights", {"run": RUN, "model": "explore", "version": v, "checksum": weights_checksum(w)},
+                          w))
+
+
+def _control():
+    return encode(Message("control", {"run": RUN, "stage": "done", "command": "stop", "seq": 9, "versions": {}}))
+
+
+class Inbox:
+    def __init__(self):
+        self.got, self.lock = [], threading.Lock()
+
+    def __call__(self, key, payload):
+        with self.lock:
+            self.got.append((key, decode(payload)))
+
+    def count(self, mtype=None):
+        with self.lock:
+            return sum(1 for _, m in self.got if mtype is None or m.type == mtype)
+
+
+def test_credentials_file_round_trip_and_errors(tmp_path):
+    path = write_auth_file(str(tmp_path / "a" / "auth.txt"))
+    (user, password), = read_auth_file(path)
+    assert user == "selfnav" and len(password) >= 24
+    assert (tmp_path / "a" / "auth.txt").stat().st_mode & 0o077 == 0  # owner only
+    with pytest.raises(AuthFileError, match="does not exist"):
+        read_auth_file(str(tmp_path / "nope.txt"))
+    (tmp_path / "bad.txt").write_text("# a comment\nuser-without-password\n")
+    with pytest.raises(AuthFileError, match="line 2: expected user:password"):
+        read_auth_file(str(tmp_path / "bad.txt"))
+
+
+def _stranger_gets_nothing(listen_side, actor, stranger_settings, learner_in):
+    """The stranger sends 20 done controls, 20 forged weights and 20 chunks; the learner sends 20 weights."""
+    try:
+        stranger = ZenohTransport(stranger_settings)
+    except ConnectError:
+        stranger = None  # a client without credentials cannot even open: nothing can be sent
+    actor_in = Inbox()
+    actor.subscribe(keys.all_of(RUN, "weights"), actor_in)
+    actor.subscribe(keys.control(RUN), actor_in)
+    spy = Inbox()
+    try:
+        if stranger is not None:
+            stranger.subscribe(keys.all_of(RUN, "weights"), spy)
+            for i in range(20):
+                stranger.put(keys.control(RUN), _control())
+                stranger.put(keys.weights(RUN, "explore"), _weights(1000 + i))
+                stranger.put(keys.traj(RUN, "a0"), b"SNAV-chunk")
+        for i in range(20):
+            listen_side.put(keys.weights(RUN, "explore"), _weights(i))
+        assert wait_until(lambda: actor_in.count("weights") >= 20, 20)
+        wait_until(lambda: False, 2.0)  # 2 s more for anything late
+        assert actor_in.count("weights") == 20 and actor_in.count("control") == 0
+        assert sorted(m.meta["version"] for _, m in actor_in.got) == list(range(20))  # the learner's, not forged
+        assert learner_in.count() == 0
+        assert not [m for _, m in spy.got if m.meta["version"] < 1000]  # the stranger hears its own puts only
+    finally:
+        if stranger is not None:
+            stranger.close()
+
+
+def test_a_stranger_cannot_steer_or_feed_a_run_in_the_peer_topology(tmp_path):
+    auth = write_auth_file(str(tmp_path / "auth.txt"))
+    ep = free_endpoint()
+    learner = ZenohTransport(ZenohSettings(listen=[ep], auth_file=auth))
+    actor = learner_in = None
+    try:
+        learner_in = Inbox()
+        learner.subscribe(keys.all_of(RUN, "traj"), learner_in)
+        actor = ZenohTransport(ZenohSettings(connect=[ep], auth_file=auth))
+        _stranger_gets_nothing(learner, actor, ZenohSettings(connect=[ep], require_peer=False, open_timeout_s=1),
+                               learner_in)
+    finally:
+        if actor is not None:
+            actor.close()
+        learner.close()
+
+
+def test_a_stranger_cannot_steer_or_feed_a_run_in_the_router_topology(tmp_path):
+    auth = write_auth_file(str(tmp_path / "auth.txt"))
+    ep = free_endpoint()
+    router = ZenohTransport(ZenohSettings(mode="router", listen=[ep], auth_file=auth))
+    opened = []
+    try:
+        learner = ZenohTransport(ZenohSettings(mode="client", connect=[ep], auth_file=auth))
+        opened.append(learner)
+        learner_in = Inbox()
+        learner.subscribe(keys.all_of(RUN, "traj"), learner_in)
+        actor = ZenohTransport(ZenohSettings(mode="client", connect=[ep], auth_file=auth))
+        opened.append(actor)
+        _stranger_gets_nothing(learner, actor, ZenohSettings(mode="client", connect=[ep], require_peer=False,
+                                                             open_timeout_s=1), learner_in)
+    finally:
+        for t in opened:
+            t.close()
+        router.close()
+
+
+def test_wrong_or_missing_credentials_are_named(tmp_path):
+    auth = write_auth_file(str(tmp_path / "auth.txt"))
+    other = write_auth_file(str(tmp_path / "other.txt"))
+    ep = free_endpoint()
+    learner = ZenohTransport(ZenohSettings(listen=[ep], auth_file=auth))
+    try:
+        with pytest.raises(ConnectError, match="credentials are wrong"):
+            ZenohTransport(ZenohSettings(connect=[ep], auth_file=other, open_timeout_s=1))
+        with pytest.raises(ConnectError, match=r"requires credentials \(--auth FILE\)"):
+            ZenohTransport(ZenohSettings(connect=[ep], open_timeout_s=1))
+    finally:
+        learner.close()
+    r = subprocess.run([sys.executable, "-m", "selfnav", "actor", "--preset", "tiny", "--connect", ep, "--auth",
+                        str(tmp_path / "missing.txt")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "missing.txt' does not exist" in r.stderr
