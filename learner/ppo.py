@@ -87,15 +87,20 @@ def policy_forward(policy: nn.Module, mb: dict):
     return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), goal, mb.get("feat"), goal_feat)
 
 
+def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+    """(A - mean) / (std + 1e-8), the mean and (unbiased) std over the valid steps only; with one valid step the std
+    is taken as 1, with none the mean is over every step."""
+    m = adv[valid].mean() if valid.any() else adv.mean()
+    s = adv[valid].std() if valid.sum() > 1 else torch.tensor(1.0)
+    return (adv - m) / (s + 1e-8)
+
+
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:
     """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes."""
     with torch.no_grad():
         last_value = batch.get("last_value", torch.zeros(batch["rewards"].shape[0]))
         adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], last_value, cfg.gamma, cfg.gae_lambda)
-        v = batch["valid"]
-        m = adv[v].mean() if v.any() else adv.mean()
-        s = adv[v].std() if v.sum() > 1 else torch.tensor(1.0)
-        adv = (adv - m) / (s + 1e-8)
+        adv = normalise_advantages(adv, batch["valid"])
     data = {**batch, "adv": adv, "ret": ret}
     E = batch["actions"].shape[0]
     stats: dict[str, list[float]] = {k: [] for k in PPOLoss._fields}
@@ -124,6 +129,8 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
 
 
 def _explained_variance(values, returns, valid) -> float:
+    """1 - Var(returns - values) / Var(returns) over the valid steps (unbiased variances); nan with fewer than 2
+    valid steps or constant returns."""
     y, p = returns[valid], values[valid]
     if len(y) < 2:
         return math.nan

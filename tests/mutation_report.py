@@ -1,5 +1,7 @@
 """`make mutation`'s report: mutmut's verdicts per module, the kill ratio against the 85% target, and every survivor
-with its one-line diff and the explanation in tests/mutation_explained.json (or "UNEXPLAINED").
+with its one-line diff and its explanation from tests/mutation_explained.json (or "UNEXPLAINED"): "mutants" maps a
+mutant's name to one line; each of "rules" explains every survivor whose name matches `name` and whose diff (`- old
+-> + new`) matches `diff` (regular expressions), so that one kind of equivalent mutant is explained once.
 
     python tests/mutation_report.py [--out docs/mutation.md]   (run from the repository root, after `mutmut run`)
 """
@@ -37,12 +39,21 @@ def module_of(name: str) -> str:
     return name.split(".x_")[0].split(".xǁ")[0]
 
 
-def diff_line(name: str) -> str:
-    """The mutated line of a mutant, as `- old` / `+ new`."""
+def diff_of(name: str) -> tuple[str, str]:
+    """The mutated lines of a mutant: (old, new)."""
     out = subprocess.run([MUTMUT, "show", name], cwd=ROOT, capture_output=True, text=True).stdout
     minus = [ln[1:].strip() for ln in out.splitlines() if ln.startswith("-") and not ln.startswith("---")]
     plus = [ln[1:].strip() for ln in out.splitlines() if ln.startswith("+") and not ln.startswith("+++")]
-    return f"`{' / '.join(minus)[:110]}` -> `{' / '.join(plus)[:110]}`"
+    return " / ".join(minus), " / ".join(plus)
+
+
+def explain(name: str, old: str, new: str, explained: dict) -> str | None:
+    if name in explained.get("mutants", {}):
+        return explained["mutants"][name]
+    for rule in explained.get("rules", []):
+        if re.search(rule.get("name", ""), name) and re.search(rule.get("diff", ""), f"- {old} -> + {new}"):
+            return rule["why"]
+    return None
 
 
 def report(rows: dict[str, str], explained: dict[str, str]) -> tuple[str, bool]:
@@ -63,12 +74,15 @@ def report(rows: dict[str, str], explained: dict[str, str]) -> tuple[str, bool]:
     ratio = k / n
     lines.append(f"| **all** | {n} | {k} | {tot['survived']} | {tot['no tests']} | **{100 * ratio:.1f}** |")
     survivors = sorted(name for name, v in rows.items() if v not in KILLED)
-    unexplained = [s for s in survivors if s not in explained]
+    diffs = {s: diff_of(s) for s in survivors}
+    why = {s: explain(s, *diffs[s], explained) for s in survivors}
+    unexplained = [s for s in survivors if why[s] is None]
     lines += ["", f"Target: at least {100 * TARGET:.0f}% killed, every survivor explained. "
               f"{'Met' if ratio >= TARGET and not unexplained else 'Not met'}: {100 * ratio:.1f}% killed, "
               f"{len(unexplained)} survivors unexplained.", "", "## Survivors", ""]
     for s in survivors:
-        lines.append(f"- `{s}` ({rows[s]}): {diff_line(s)}. {explained.get(s, '**UNEXPLAINED**')}")
+        old, new = (d[:110] for d in diffs[s])
+        lines.append(f"- `{s}` ({rows[s]}): `{old}` -> `{new}`. {why[s] or '**UNEXPLAINED**'}")
     return "\n".join(lines) + "\n", ratio >= TARGET and not unexplained
 
 

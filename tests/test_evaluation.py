@@ -150,3 +150,21 @@ def test_standard_error_hand_made():
     assert standard_error([1.0, 0.0, 1.0, 0.0]) == pytest.approx(np.std([1, 0, 1, 0], ddof=1) / 2)  # 0.2887
     assert standard_error([0.3]) is None
     assert list(spl_terms([True, True, False], [4.0, 2.0, 3.0], [4.0, 4.0, 1.0])) == [1.0, 0.5, 0.0]
+
+
+def test_metrics_take_plain_lists_and_edge_cases_by_hand():
+    from selfnav.evaluation.metrics import breakdown, seeded_standard_error, spl, spl_terms, success_rate
+
+    assert success_rate([1, 0, 2]) == pytest.approx(2 / 3)  # any non-zero is a success, counted once
+    assert np.isnan(success_rate([])) and np.isnan(spl([], [], []))
+    # l = 0.5, d = 0.8: 0.5 / 0.8 (a walk shorter than a metre still counts its length); l = d = 0 reached: 1
+    assert spl_terms([1, 1, 0], [0.5, 0.0, 3.0], [0.8, 0.0, 3.0]).tolist() == pytest.approx([0.625, 1.0, 0.0])
+    rows = breakdown([2, 0, 1], [2.5, 5.0, 2.4999], [2.5, 9.0, 5.0])
+    assert [r["count"] for r in rows[:3]] == [1, 1, 1]  # 2.5 opens [2.5, 5), 5.0 opens [5, 7.5)
+    assert rows[1]["success"] == 1.0 and rows[1]["spl"] == 1.0 and rows[0]["spl"] == pytest.approx(2.4999 / 5.0)
+    assert rows[2]["success"] == 0.0 and rows[3]["count"] == 0 and rows[3]["success"] is None
+    # unpaired seeds pool their items: SE([1..5]) = 0.7071, SE of the seed means [2, 4.5] = 1.25
+    assert seeded_standard_error([[1, 2, 3], [4, 5]]) == pytest.approx(np.hypot(np.sqrt(2.5 / 5), 1.25))
+    # one item per seed: the items' error is undefined (one mean), the seeds' is SE([1, 3]) = 1
+    assert seeded_standard_error([[1], [3]]) == pytest.approx(1.0)
+    assert seeded_standard_error([[], []]) is None

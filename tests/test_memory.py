@@ -75,3 +75,37 @@ def test_batched_novelty_equals_pairwise_f():
     batched = mem.reach_probs(x)
     loop = torch.stack([torch.sigmoid(net.f(x[None], mem.feats[j][None]))[0] for j in range(mem.size)])
     assert torch.allclose(batched, loop, atol=1e-6)
+
+
+def test_graph_distances_follow_every_change_of_the_graph():
+    g = MemoryGraph()
+    assert [g.add_node() for _ in range(4)] == [0, 1, 2, 3]
+    g.add_edge(0, 1)
+    g.add_edge(1, 2)
+    assert g.distances_to(2).tolist() == [2, 1, 0, np.inf]
+    g.add_edge(2, 3)  # the goal's distances do not change: the cached answer still holds
+    assert g.distances_to(2).tolist() == [2, 1, 0, np.inf]
+    assert g.distances_to(3).tolist() == [3, 2, 1, 0]
+    g.add_edge(0, 3)  # a shortcut: the cache must not answer
+    assert g.distances_to(3).tolist() == [1, 2, 1, 0]
+    g.add_edge(1, 3)
+    assert g.distances_to(3).tolist() == [1, 1, 1, 0]
+    g.add_edge(1, 3)  # an edge already there changes nothing
+    assert g.distances_to(3).tolist() == [1, 1, 1, 0]
+    n = g.add_node()  # a new node: unreachable until an edge reaches it
+    assert n == 4 and g.distances_to(3).tolist() == [1, 1, 1, 0, np.inf]
+    g.reset()
+    assert g.add_node() == 0 and g.distances_to(0).tolist() == [0]
+
+
+def test_memory_batch_pads_with_minus_one_steps():
+    from selfnav.agent.memory import memory_batch
+
+    a, b, c = _mem(), _mem(), _mem()
+    _feed(a, [0.0, 5.0])  # two entries, at steps 0 and 1
+    assert a.obs.dtype == np.uint8
+    mem, step = memory_batch([a, b])
+    assert mem.shape == (2, 2, 1) and mem[0, :, 0].tolist() == [0.0, 5.0] and mem[1].abs().sum() == 0
+    assert step.dtype == torch.long and step.tolist() == [[0, 1], [-1, -1]]
+    mem, step = memory_batch([b, c])  # all empty: one padded slot each
+    assert mem.shape == (2, 1, 1) and step.tolist() == [[-1], [-1]]

@@ -153,7 +153,8 @@ def test_resume_restores_counters_and_weights(tmp_path):
 
 def test_router_topology_as_in_compose(tmp_path):
     """The compose layout without Docker: a Python Zenoh router; learner and actor both connect to it, every process
-    with the same credentials file (as compose mounts deploy/auth.txt)."""
+    with the same credentials file (as compose mounts deploy/auth.txt). The router is killed (-9) and restarted once
+    training has begun: both reconnect and the run finishes."""
     from selfnav.protocol.transport import write_auth_file
     from selfnav.runtime.runs import free_endpoint
 
@@ -161,17 +162,27 @@ def test_router_topology_as_in_compose(tmp_path):
     auth = write_auth_file(str(tmp_path / "auth.txt"))
     py = [sys.executable, "-m", "selfnav"]
     common = ["--preset", "tiny", "--house", "1", "--run", "routed", "--auth", auth]
-    router = subprocess.Popen(py + ["router", "--listen", ep, "--auth", auth], stderr=subprocess.DEVNULL)
+    start_router = lambda: subprocess.Popen(py + ["router", "--listen", ep, "--auth", auth],  # noqa: E731
+                                            stderr=subprocess.DEVNULL)
+    router = start_router()
     actor = learner = None
+    log = tmp_path / "log.txt"
     try:
         learner = subprocess.Popen(py + ["learner", *common, "--out", str(tmp_path), "--listen", "none", "--connect",
-                                         ep, "--no-progress"], stderr=subprocess.PIPE, text=True)
+                                         ep, "--no-progress", "--set", "stages.explore_updates=12"],
+                                   stderr=subprocess.PIPE, text=True)
         actor = subprocess.Popen(py + ["actor", *common, "--id", "auto", "--connect", ep,
                                        "--zenoh-mode", "client"], stderr=subprocess.DEVNULL)
-        _, err = learner.communicate(timeout=150)
+        assert wait_until(lambda: log.exists() and "stage rnet -> explore" in log.read_text(), 150)
+        router.kill()
+        router.wait(timeout=20)
+        assert wait_until(lambda: " left" in log.read_text(), 30)  # the learner saw the actor go
+        router = start_router()
+        _, err = learner.communicate(timeout=240)
         assert learner.returncode == 0, err[-2000:]
         assert actor.wait(timeout=60) == 0
-        assert "-> done" in open(tmp_path / "log.txt").read()
+        text = log.read_text()
+        assert "-> done" in text and text.count(" joined") >= 2  # the actor came back through the new router
     finally:
         for p in (learner, actor, router):
             if p is not None and p.poll() is None:
@@ -362,3 +373,41 @@ def test_a_run_killed_with_sigkill_resumes_without_duplicate_rows_or_temporary_f
     assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
     for name in os.listdir(os.path.join(out, "checkpoints")):
         torch.load(os.path.join(out, "checkpoints", name), weights_only=True)  # no pickled code needed
+
+
+def test_a_learner_killed_with_sigkill_resumes_and_its_actor_rejoins(tmp_path):
+    """The learner alone is SIGKILLed after its second update (checkpoint every update) and restarted with --resume
+    on the same endpoint; the actor, still running, rejoins and the run finishes with one row per update."""
+    import signal
+
+    from selfnav.protocol.transport import write_auth_file
+    from selfnav.runtime.runs import free_endpoint
+
+    ep = free_endpoint()
+    out = str(tmp_path / "run")
+    auth = write_auth_file(str(tmp_path / "auth.txt"))
+    py = [sys.executable, "-m", "selfnav"]
+    common = ["--preset", "tiny", "--house", "1", "--run", f"lk{os.getpid()}", "--auth", auth]
+    lcmd = py + ["learner", *common, "--out", out, "--listen", ep, "--no-progress", "--set",
+                 "stages.explore_updates=6", "--set", "runtime.checkpoint_every=1"]
+    learner = subprocess.Popen(lcmd, stderr=subprocess.DEVNULL)
+    actor = subprocess.Popen(py + ["actor", *common, "--id", "a0", "--connect", ep], stderr=subprocess.DEVNULL)
+    try:
+        explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
+        assert wait_until(lambda: os.path.exists(os.path.join(out, "metrics.jsonl")) and len(explored()) >= 2, 240)
+        learner.send_signal(signal.SIGKILL)
+        learner.wait(timeout=30)
+        ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
+        learner = subprocess.Popen(lcmd + ["--resume"], stderr=subprocess.DEVNULL)
+        log = os.path.join(out, "log.txt")
+        assert wait_until(lambda: "resumed from" in open(log).read(), 60)
+        resumed = open(log).read().split("resumed from")[-1]
+        assert f"'explore': {ck['versions']['explore']}" in resumed.splitlines()[0]  # where the checkpoint stood
+        assert wait_until(lambda: "actor/a0 joined" in open(log).read().split("resumed from")[-1], 10)
+        assert learner.wait(timeout=240) == 0 and actor.wait(timeout=60) == 0
+    finally:
+        for p in (learner, actor):
+            if p.poll() is None:
+                p.kill()
+    assert explored() == [1, 2, 3, 4, 5, 6]  # no update counted twice
+    assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]

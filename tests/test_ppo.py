@@ -1,9 +1,12 @@
+import math
+
 import pytest
 import torch
 
 from selfnav.agent.config import preset
 from selfnav.agent.nets import make_policy
-from selfnav.learner.ppo import gae, make_optimizer, policy_forward, ppo_loss, ppo_update
+from selfnav.learner.ppo import (_explained_variance, gae, make_optimizer, normalise_advantages, policy_forward,
+                                 ppo_loss, ppo_update)
 
 
 def _slow_gae(r, v, d, last, gamma, lam):
@@ -182,3 +185,147 @@ def test_value_target_is_the_return():
     opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
     stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
     assert stats["losses/value"] == pytest.approx(float(0.5 * ((values - b["rewards"]) ** 2).mean()), rel=1e-5)
+
+
+def test_gae_keeps_the_dtype_and_bootstraps_from_last_value():
+    r = torch.tensor([[1.0, 2.0]], dtype=torch.double)
+    adv, ret = gae(r, torch.zeros(1, 2, dtype=torch.double), torch.zeros(1, 2, dtype=torch.bool),
+                   torch.tensor([4.0]), 0.5, 1.0)
+    # delta_1 = 2 + 0.5 * 4 = 4, delta_0 = 1; A_0 = 1 + 0.5 * 4 = 3
+    assert adv.dtype == ret.dtype == torch.double and adv.tolist() == [[3.0, 4.0]]
+
+
+def test_normalise_advantages_uses_the_valid_steps_only():
+    adv = torch.tensor([1.0, 3.0, 100.0])
+    valid = torch.tensor([True, True, False])
+    # mean 2 and unbiased std sqrt(2) over the first two
+    assert normalise_advantages(adv, valid).tolist() == pytest.approx([-1 / 2**0.5, 1 / 2**0.5, 98 / 2**0.5])
+    assert normalise_advantages(adv, torch.tensor([False, True, False])).tolist() == pytest.approx([-2.0, 0.0, 97.0])
+    assert normalise_advantages(torch.tensor([1.0, 3.0]), torch.zeros(2, dtype=torch.bool)).tolist() == \
+        pytest.approx([-1.0, 1.0])  # no valid step: the mean of all, std 1
+
+
+def test_explained_variance_hand_worked():
+    y = torch.tensor([1.0, 2.0, 3.0, 9.0])
+    p = torch.tensor([1.0, 2.0, 4.0, 0.0])
+    valid = torch.tensor([True, True, True, False])
+    # Var(y) = 1, Var(y - p) = Var([0, 0, -1]) = 1/3
+    assert _explained_variance(p, y, valid) == pytest.approx(2 / 3)
+    assert math.isnan(_explained_variance(p, y, torch.tensor([True, False, False, False])))  # one step
+    assert math.isnan(_explained_variance(p, torch.ones(4), valid))  # constant returns
+    assert _explained_variance(y[:2], y[:2], torch.ones(2, dtype=torch.bool)) == 1.0  # two steps suffice
+
+
+def test_ppo_loss_kl_clipfrac_and_normaliser_hand_worked():
+    new = torch.tensor([0.1, -0.2, 5.0])
+    old = torch.zeros(3)
+    z = torch.zeros(3)
+    valid = torch.tensor([True, True, False])
+    out = ppo_loss(new, old, z, z, z, z, valid, clip=0.15, value_coef=0.5, entropy_coef=0.0)
+    want_kl = ((math.exp(0.1) - 1 - 0.1) + (math.exp(-0.2) - 1 + 0.2)) / 2
+    assert out.approx_kl.item() == pytest.approx(want_kl, rel=1e-5)  # float32
+    assert out.clipfrac.item() == pytest.approx(0.5)  # |e^-0.2 - 1| = 0.18 > 0.15; e^0.1 - 1 = 0.105 is not
+    same = ppo_loss(z, z, z, z, z, z, valid, clip=0.0, value_coef=0.5, entropy_coef=0.0)
+    assert same.clipfrac.item() == 0.0  # a ratio of exactly 1 is never clipped
+    one = ppo_loss(z[:1], z[:1], z[:1], torch.tensor([2.0]), z[:1], z[:1], torch.tensor([True]), 0.1, 0.5, 0.0)
+    assert one.value.item() == pytest.approx(0.5 * 4.0)  # normalised by one valid step
+
+
+def test_optimizer_settings_and_warmup_by_hand():
+    cfg = preset("tiny").ppo
+    cfg.lr, cfg.rms_alpha, cfg.rms_eps, cfg.weight_decay, cfg.warmup_steps = 0.004, 0.9, 0.01, 0.001, 4
+    p = torch.nn.Parameter(torch.zeros(2))
+    opt, sched = make_optimizer([p], cfg)
+    g = opt.param_groups[0]
+    assert (g["alpha"], g["eps"], g["weight_decay"]) == (0.9, 0.01, 0.001)
+    lrs = []
+    for _ in range(5):
+        lrs.append(opt.param_groups[0]["lr"])
+        opt.step()
+        sched.step()
+    assert lrs == pytest.approx([0.001, 0.002, 0.003, 0.004, 0.004])  # lr * min(1, (s + 1) / 4)
+    cfg.warmup_steps = 0
+    opt, _ = make_optimizer([p], cfg)
+    assert opt.param_groups[0]["lr"] == pytest.approx(0.004)  # no warm-up: the full rate at once
+
+
+def test_policy_forward_gathers_each_steps_goal():
+    """A navigation batch carries G goal views per episode and goal_id per step: the policy sees, at step t, the
+    view of goal goal_id[t] (and its g features)."""
+    cfg = preset("tiny")
+    cfg.policy.see_g = True
+    torch.manual_seed(0)
+    pol = make_policy("navigate", cfg, mem_dim=8).eval()
+    b = _batch(cfg, T=4)
+    gen = torch.Generator().manual_seed(3)
+    b["goal_images"] = torch.randint(0, 255, (2, 3, cfg.env.height, cfg.env.width, 3), dtype=torch.uint8,
+                                     generator=gen)
+    b["goal_feats"] = torch.randn(2, 3, 8, generator=gen)
+    b["feat"] = torch.randn(2, 4, 8, generator=gen)
+    b["goal_id"] = torch.tensor([[0, 0, 2, 1], [1, 1, 1, 0]])
+    gid = b["goal_id"]
+    goal = torch.stack([b["goal_images"][e, gid[e]] for e in range(2)])
+    goal_feat = torch.stack([b["goal_feats"][e, gid[e]] for e in range(2)])
+    with torch.no_grad():
+        want = pol(b["obs"], b["t"], b["mem"], b["mem_step"], goal, b["feat"], goal_feat)
+        got = policy_forward(pol, b)
+        other = policy_forward(pol, {**b, "goal_id": torch.zeros_like(gid)})
+    assert torch.equal(got[0], want[0]) and torch.equal(got[1], want[1])
+    assert not torch.equal(other[0], got[0])  # the goal matters
+
+
+def _lr0(cfg, epochs=1, minibatches=1):
+    cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr = epochs, minibatches, 0.0
+    return cfg
+
+
+def test_update_statistics_are_means_over_steps_and_report_the_rate():
+    cfg = _lr0(preset("tiny"))
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8).eval()
+    b = _batch(cfg)
+    with torch.no_grad():
+        logits, values = policy_forward(pol, b)
+        b["logp"], b["values"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"]), values
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    one = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    cfg = _lr0(cfg, epochs=3)
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    three = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    assert three["losses/value"] == pytest.approx(one["losses/value"], rel=1e-5)  # lr 0: three equal steps, their mean
+    assert three["losses/explained_variance"] == pytest.approx(
+        _explained_variance(b["values"], gae(b["rewards"], b["values"], b["dones"], b["last_value"], cfg.ppo.gamma,
+                                             cfg.ppo.gae_lambda)[1], b["valid"]))
+    cfg.ppo.lr, cfg.ppo.warmup_steps, cfg.ppo.epochs = 0.01, 10, 2
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    assert ppo_update(pol, opt, sched, b, cfg.ppo)["charts/lr"] == pytest.approx(0.01 * 3 / 10)  # after 2 steps
+
+
+def test_ppo_update_bootstraps_an_unfinished_last_step_from_last_value():
+    cfg = _lr0(preset("tiny"))
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8).eval()
+    b = _batch(cfg)
+    stats = []
+    for lv in (0.0, 50.0):
+        opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+        stats.append(ppo_update(pol, opt, sched, {**b, "last_value": torch.full((2,), lv)}, cfg.ppo)["losses/value"])
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    no_key = {k: v for k, v in b.items() if k != "last_value"}
+    assert ppo_update(pol, opt, sched, no_key, cfg.ppo)["losses/value"] == pytest.approx(stats[0])  # default 0
+    assert stats[1] > stats[0] + 1.0
+
+
+def test_minibatches_follow_the_given_generator():
+    cfg = preset("tiny")
+    cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr, cfg.ppo.warmup_steps = 1, 2, 1e-3, 1
+    results = []
+    for global_seed in (1, 2):
+        torch.manual_seed(0)
+        pol = make_policy("explore", cfg, mem_dim=8).eval()
+        opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+        b = _batch(cfg)
+        torch.manual_seed(global_seed)  # the global generator differs; the given one is the same
+        ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(5))
+        results.append(torch.cat([p.detach().flatten() for p in pol.parameters()]))
+    assert torch.equal(results[0], results[1])

@@ -1,3 +1,4 @@
+import json
 import struct
 
 import numpy as np
@@ -190,3 +191,125 @@ def test_an_array_named_twice_is_rejected():
     def twice(h):  # "t" has the dtype and shape of "actions": the second entry would silently replace the first
         next(e for e in h["arrays"] if e["name"] == "t")["name"] = "actions"
     _bad(_reheader(encode(traj()), twice), "'actions' appears twice")
+
+
+def _entry_edit(which, **change):
+    def edit(h):
+        ent = next(e for e in h["arrays"] if e["name"] == which)
+        ent.update(change)
+    return edit
+
+
+def test_each_array_entry_check_names_its_own_problem():
+    good = encode(traj())
+    n = len(good)
+    cases = [
+        (lambda h: h["arrays"].__setitem__(0, 5), "bad array entry: 5$"),
+        (_entry_edit("obs", name=5), "bad array entry .*: name and dtype must be strings"),
+        (_entry_edit("obs", dtype=3), "bad array entry .*: name and dtype must be strings"),
+        (_entry_edit("obs", shape=5), r"'obs': shape must be at most 8 sizes in \[0, \d+\], got 5$"),
+        (_entry_edit("obs", shape=[1] * 9), "'obs': shape must be at most 8 sizes"),
+        (_entry_edit("obs", shape=[5, True, 8, 3]), "'obs': shape must be at most 8 sizes"),
+        (_entry_edit("obs", shape=[5, -8, 8, 3]), "'obs': shape must be at most 8 sizes"),
+        (_entry_edit("obs", shape=[5, 8.0, 8, 3]), "'obs': shape must be at most 8 sizes"),
+        (_entry_edit("obs", offset="0"), r"'obs': offset must be an integer in \[0, \d+\], got 0$"),
+        (_entry_edit("obs", offset=True), "'obs': offset must be an integer"),
+        (_entry_edit("obs", offset=-8), "'obs': offset must be an integer"),
+        (_entry_edit("obs", nbytes=10**9), r"'obs': nbytes must be an integer in \[0, \d+\], got 1000000000$"),
+        (_entry_edit("obs", dtype="nope"), "'obs': unknown dtype 'nope'"),
+        (_entry_edit("obs", dtype=">u1"), None),  # one byte: no byte order, the same dtype as uint8
+        (_entry_edit("logp", dtype=">f4"), "'logp': dtype '>f4' is not a little-endian bool, int or float"),
+        (_entry_edit("obs", dtype="c8"), "'obs': dtype 'c8' is not a little-endian"),
+        (_entry_edit("obs", dtype="O"), "'obs': dtype 'O' is not a little-endian"),
+        (_entry_edit("obs", dtype="V1"), "'obs': dtype 'V1' is not a little-endian"),
+        (_entry_edit("obs", nbytes=959), r"'obs': 959 bytes but shape \(5, 8, 8, 3\) of uint8 needs 960$"),
+        (_entry_edit("obs", offset=n - 100), "truncated: array 'obs' runs past the end of the message"),
+        (lambda h: h.__setitem__("arrays", {}), "header must be an object with an 'arrays' list"),
+    ]
+    for edit, match in cases:
+        buf = _reheader(good, edit)
+        if match is None:
+            assert np.array_equal(decode(buf).arrays["obs"], traj().arrays["obs"])
+            continue
+        with pytest.raises(ProtocolError, match=match):
+            decode(buf)
+
+
+def test_array_entries_at_the_limits_are_accepted():
+    """Eight dimensions, empty dimensions, an empty array ending exactly at the end of the message."""
+    w = {"eight": np.ones((1, 1, 1, 1, 1, 1, 1, 2), np.float32), "empty": np.zeros((0, 3), np.float32)}
+    msg = Message("weights", {"run": "r", "model": "m", "version": 0, "checksum": weights_checksum(w)}, w)
+    back = decode(encode(msg))
+    assert back.arrays["eight"].shape == (1,) * 7 + (2,) and back.arrays["empty"].shape == (0, 3)
+
+
+def _nest(n, leaf=1.0):
+    for _ in range(n):
+        leaf = {"a": leaf}
+    return leaf
+
+
+def test_each_schema_check_names_its_own_problem():
+    nan, inf = float("nan"), float("inf")
+
+    def bad(msg, match):
+        with pytest.raises(ProtocolError, match=match):
+            encode(msg)
+
+    ctl = {"run": "r", "stage": "explore", "command": "run", "seq": 1, "versions": {"rnet": 0}}
+    bad(Message("x", {}), "^unknown message type 'x'$")
+    bad(Message("control", [1]), "^control: meta must be an object$")
+    bad(Message("control", {k: v for k, v in ctl.items() if k != "seq"}), "^control: meta field 'seq' missing$")
+    bad(Message("control", {**ctl, "seq": "1"}), "^control: meta field 'seq' must be int, got str$")
+    bad(Message("control", {**ctl, "seq": True}), "^control: meta field 'seq' must be int, got bool$")
+    bad(Message("control", {**ctl, "run": 5}), "^control: meta field 'run' must be str, got int$")
+    bad(Message("control", {**ctl, "versions": {"rnet": -inf}}), r"^control: meta\.versions\.rnet is not finite$")
+    stats = {"run": "r", "role": "actor", "id": "a0"}
+    bad(Message("stats", {**stats, "values": {"l": [1.0, nan]}}), r"^stats: meta\.values\.l\[1\] is not finite$")
+    bad(Message("stats", {**stats, "values": {"l": [[inf]]}}), r"^stats: meta\.values\.l\[0\]\[0\] is not finite$")
+    encode(Message("stats", {**stats, "values": _nest(15)}))  # meta -> values -> 15 levels: 16 deep, the limit
+    bad(Message("stats", {**stats, "values": _nest(16)}), r"^stats: meta\.values(\.a){16} is nested deeper than 16 levels$")
+    bad(Message("stats", {**stats, "values": {"l": [_nest(15)]}}), r"^stats: meta\.values\.l\[0\](\.a){14} is nested")
+    w = {"a": np.ones(2)}
+    bad(Message("weights", {"run": "r", "model": "m", "version": 0, "checksum": weights_checksum(w)}, w),
+        r"^weights: array 'a' has dtype float64, expected one of \('float32', 'int64'\)$")
+    m = traj()
+    m.arrays["foo"] = np.zeros(5)
+    bad(m, r"^traj: unknown array\(s\) \['foo'\]$")
+    m = traj()
+    m.arrays["logp"] = np.zeros((5, 1), np.float32)
+    bad(m, r"^traj: array 'logp' has shape \(5, 1\), expected \('T',\)$")
+    m = traj()
+    del m.arrays["goal_id"]  # an optional array absent: the arrays after it are still checked
+    m.arrays["pose"] = np.zeros((5, 3))
+    bad(m, r"^traj: array 'pose' has shape \(5, 3\), expected \('T', 4\)$")
+    m = traj()
+    m.arrays["actions"] = m.arrays["actions"].astype(np.int32)
+    bad(m, "^traj: array 'actions' has dtype int32, expected int64$")
+    m = traj()
+    m.arrays["logp"][2] = -inf
+    bad(m, "^traj: array 'logp' holds non-finite values$")
+
+
+def test_what_the_schema_allows_is_accepted():
+    encode(Message("control", {"run": "r", "stage": "done", "command": "stop", "seq": 0, "versions": {}}))
+    m = traj()
+    m.meta["stage"] = "navigate"
+    m.arrays["dones"][:] = True  # bool bytes of 1
+    assert decode(encode(m)).arrays["dones"].all()
+    good = encode(traj())
+    assert decode(good, max_bytes=len(good)).meta["episode"] == 3  # exactly at the limit
+
+
+def test_preamble_and_header_limits():
+    from selfnav.protocol.codec import _PRE, MAX_HEADER_BYTES
+
+    _bad(_PRE.pack(b"SNAV", 1, 1, 0), "^header is not JSON")  # a 12-byte message: the preamble is whole
+    _bad(_PRE.pack(b"SNAV", 1, 1, 50) + b"{" * 8, "^truncated: header of 50 bytes does not fit in 20 bytes$")
+    _bad(_PRE.pack(b"SNAV", 1, 1, MAX_HEADER_BYTES + 1) + b" " * (MAX_HEADER_BYTES + 8), "^truncated: header of")
+    _bad(_PRE.pack(b"SNAV", 1, 1, 2) + b"[]", "^header must be an object with an 'arrays' list$")
+    _bad(_PRE.pack(b"SNAV", 1, 1, 4) + b"\xff\xfe{}", "^header is not JSON")
+    header = json.dumps({"type": "control", "meta": {"run": "r", "stage": "explore", "command": "run", "seq": 1,
+                                                     "versions": {}}, "arrays": []}).encode()
+    header += b" " * (MAX_HEADER_BYTES - len(header))  # a header of exactly the limit
+    assert decode(_PRE.pack(b"SNAV", 1, 1, len(header)) + header).meta["seq"] == 1

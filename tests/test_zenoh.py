@@ -1,7 +1,6 @@
 """Two Zenoh peers on loopback (multicast scouting off): exact counts, large payloads, liveliness join/leave."""
 
 import threading
-import time
 
 from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 from selfnav.runtime.runs import free_endpoint
@@ -22,14 +21,14 @@ def test_two_peers_exact_counts_and_liveliness():
         a.subscribe("selfnav/t/traj/**", on)
         a.watch_alive("selfnav/t/alive/**", lambda k, up: alive.append((k, up)))
         b.declare_alive("selfnav/t/alive/actor/a0")
-        assert wait_until(lambda: ("selfnav/t/alive/actor/a0", True) in alive)
+        assert wait_until(lambda: ("selfnav/t/alive/actor/a0", True) in alive, 60)
         payload = b"z" * (3 * 1024 * 1024)
         for _ in range(20):
             b.put("selfnav/t/traj/a0", payload)
-        assert wait_until(lambda: len(got) == 20)
-        time.sleep(0.2)
+        assert wait_until(lambda: len(got) == 20, 120)  # 60 MiB: a deadline, not a speed claim (bench system has those)
+        wait_until(lambda: len(got) > 20, 0.2)  # anything extra would come right behind
         assert got == [len(payload)] * 20
     finally:
         b.close()
-    assert wait_until(lambda: ("selfnav/t/alive/actor/a0", False) in alive)
+    assert wait_until(lambda: ("selfnav/t/alive/actor/a0", False) in alive, 60)
     a.close()
