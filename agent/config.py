@@ -310,7 +310,8 @@ def preset(name: str) -> Config:
         return Config(
             preset="cpu",
             env=EnvConfig(width=64, height=64, n_rooms=5),
-            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=3, lr=0.05,
+            # 6 epochs, not 3: R's accuracy on fresh walks 0.808 -> 0.863 (docs/results/rnet_dev_h2/)
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=6, lr=0.05,
                             sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),

@@ -264,6 +264,7 @@ class LearnerCore:
             row["episode/reached_within_1m"] = sum(e["stats"].get("reached_within_1m", 0) for e in eps) / arrived
         for src in REWARD_SOURCES:
             row[f"reward/{src}"] = float(np.mean([e["stats"].get("reward_" + src, 0.0) for e in eps]))
+        row.update({k: v for k, v in self.counters.items() if k.startswith(("rejected/", "dropped/", "evicted_"))})
         self._record(row)
         out = [self.weights(name)]
         target = self.cfg.stages.explore_updates if name == "explore" else self.cfg.stages.navigate_updates

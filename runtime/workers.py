@@ -270,6 +270,8 @@ class LearnerWorker:
 
     def poll(self, wait: float = 0.0) -> None:
         self._membership()
+        for kind, n in self.drops.counts.items():  # this process's drops, into the metrics rows
+            self.core.counters[f"dropped/{kind}"] = n
         for _, msg in self.stats_inbox.drain():
             self.actors[msg.meta["id"]] = msg.meta["values"]
         for key, msg in self.inbox.drain(wait):

@@ -203,6 +203,15 @@ def cmd_bench_system(a) -> int:
     return 0
 
 
+def cmd_bench_soak(a) -> int:
+    from selfnav.runtime.soak import soak
+
+    res = soak(preset=a.preset, house=a.house, minutes=a.minutes, actors=a.actors, sample_s=a.sample_s, out=a.out)
+    print(json.dumps(res["summary"] | {"out": res["out"]}, indent=1) if a.json else
+          f"{res['out']}: {json.dumps(res['summary'])}")
+    return 0
+
+
 def cmd_eval(a) -> int:
     import torch
 
@@ -463,6 +472,16 @@ def build_parser() -> argparse.ArgumentParser:
     ba.add_argument("--threads", type=int, default=1, help="torch threads (an actor uses 1; default 1)")
     ba.add_argument("--json", action="store_true")
     ba.set_defaults(fn=cmd_bench_agent)
+    bk = bench.add_parser("soak", help="a training run held for M minutes: memory of every process, steps/s and "
+                          "drops over time (soak.json, soak.png)")
+    bk.add_argument("--preset", choices=PRESETS, default="quick")
+    bk.add_argument("--house", default="0")
+    bk.add_argument("--minutes", type=float, default=30.0)
+    bk.add_argument("--actors", type=int, default=2)
+    bk.add_argument("--sample-s", type=float, default=10.0, help="seconds between samples (default 10)")
+    bk.add_argument("--out", default=None, help="folder for soak.json, soak.png and the run (default: a temp dir)")
+    bk.add_argument("--json", action="store_true")
+    bk.set_defaults(fn=cmd_bench_soak)
     bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration and "
                           "navigation stage steps/s over the env and g alone, weight broadcast latency")
     bs.add_argument("--preset", default="quick", choices=PRESETS)

@@ -73,6 +73,10 @@ def report(rows: dict[str, str], explained: dict[str, str]) -> tuple[str, bool]:
     n, k = sum(tot.values()), sum(tot[v] for v in KILLED)
     ratio = k / n
     lines.append(f"| **all** | {n} | {k} | {tot['survived']} | {tot['no tests']} | **{100 * ratio:.1f}** |")
+    unchecked = sum(1 for v in rows.values() if v == "not checked")
+    if unchecked:  # (mutmut marks every mutant so when the tests change: a partial rerun is not a result)
+        return (f"# Mutation testing\n\nIncomplete: {unchecked} of {len(rows)} mutants not checked; run `make "
+                f"mutation` in full.\n", False)
     survivors = sorted(name for name, v in rows.items() if v not in KILLED)
     diffs = {s: diff_of(s) for s in survivors}
     why = {s: explain(s, *diffs[s], explained) for s in survivors}
@@ -95,7 +99,8 @@ def main(argv=None) -> int:
     if a.out:
         with open(a.out, "w") as f:
             f.write(text)
-        print(f"wrote {a.out}: {text.splitlines()[-1] if not ok else 'target met'}")
+        status = next((line for line in text.splitlines() if line.startswith(("Target:", "Incomplete:"))), "")
+        print(f"wrote {a.out}: {status}")
     else:
         print(text)
     return 0 if ok else 1

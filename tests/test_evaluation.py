@@ -163,6 +163,7 @@ def test_metrics_take_plain_lists_and_edge_cases_by_hand():
     assert [r["count"] for r in rows[:3]] == [1, 1, 1]  # 2.5 opens [2.5, 5), 5.0 opens [5, 7.5)
     assert rows[1]["success"] == 1.0 and rows[1]["spl"] == 1.0 and rows[0]["spl"] == pytest.approx(2.4999 / 5.0)
     assert rows[2]["success"] == 0.0 and rows[3]["count"] == 0 and rows[3]["success"] is None
+    assert rows[3]["spl"] is None and [(r["from_m"], r["to_m"]) for r in rows[::5]] == [(0.0, 2.5), (15.0, None)]
     # unpaired seeds pool their items: SE([1..5]) = 0.7071, SE of the seed means [2, 4.5] = 1.25
     assert seeded_standard_error([[1, 2, 3], [4, 5]]) == pytest.approx(np.hypot(np.sqrt(2.5 / 5), 1.25))
     # one item per seed: the items' error is undefined (one mean), the seeds' is SE([1, 3]) = 1

@@ -96,6 +96,13 @@ def test_graph_distances_follow_every_change_of_the_graph():
     assert n == 4 and g.distances_to(3).tolist() == [1, 1, 1, 0, np.inf]
     g.reset()
     assert g.add_node() == 0 and g.distances_to(0).tolist() == [0]
+    g.reset()  # the version must never come back to one the cache holds
+    g.add_node()
+    g.add_node()
+    assert g.distances_to(1).tolist() == [np.inf, 0]
+    g.add_edge(0, 1)
+    g.add_node()
+    assert g.distances_to(1).tolist() == [1, 0, np.inf]
 
 
 def test_memory_batch_pads_with_minus_one_steps():

@@ -206,14 +206,16 @@ def test_normalise_advantages_uses_the_valid_steps_only():
 
 
 def test_explained_variance_hand_worked():
-    y = torch.tensor([1.0, 2.0, 3.0, 9.0])
-    p = torch.tensor([1.0, 2.0, 4.0, 0.0])
+    y = torch.tensor([1.0, 3.0, 5.0, 9.0])
+    p = torch.tensor([1.0, 3.0, 6.0, 0.0])
     valid = torch.tensor([True, True, True, False])
-    # Var(y) = 1, Var(y - p) = Var([0, 0, -1]) = 1/3
-    assert _explained_variance(p, y, valid) == pytest.approx(2 / 3)
+    # Var(y) = 4, Var(y - p) = Var([0, 0, -1]) = 1/3: 1 - 1/12
+    assert _explained_variance(p, y, valid) == pytest.approx(11 / 12)
     assert math.isnan(_explained_variance(p, y, torch.tensor([True, False, False, False])))  # one step
     assert math.isnan(_explained_variance(p, torch.ones(4), valid))  # constant returns
     assert _explained_variance(y[:2], y[:2], torch.ones(2, dtype=torch.bool)) == 1.0  # two steps suffice
+    small = torch.tensor([0.0, 0.5, 1.0])  # Var 0.25: a variance below 1 is still a variance
+    assert _explained_variance(small, small, torch.ones(3, dtype=torch.bool)) == 1.0
 
 
 def test_ppo_loss_kl_clipfrac_and_normaliser_hand_worked():

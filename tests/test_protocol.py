@@ -293,6 +293,8 @@ def test_each_schema_check_names_its_own_problem():
 
 def test_what_the_schema_allows_is_accepted():
     encode(Message("control", {"run": "r", "stage": "done", "command": "stop", "seq": 0, "versions": {}}))
+    # only traj and control carry a stage: another message may hold any extra field of that name
+    encode(Message("stats", {"run": "r", "role": "actor", "id": "a0", "values": {}, "stage": "anything"}))
     m = traj()
     m.meta["stage"] = "navigate"
     m.arrays["dones"][:] = True  # bool bytes of 1
