@@ -47,7 +47,7 @@ class ZenohSettings:
 
 
 class AuthFileError(ValueError):
-    """A credentials file is missing or malformed."""
+    """A credentials or zenoh config file is missing or malformed."""
 
 
 class ConnectError(ConnectionError):
@@ -70,6 +70,21 @@ def read_auth_file(path: str) -> list[tuple[str, str]]:
     if not entries:
         raise AuthFileError(f"credentials file {path!r} holds no user:password line")
     return entries
+
+
+def read_zenoh_extra(path: str) -> dict:
+    """A --zenoh-config file: a JSON object of zenoh config entries, key path -> value; returned as key path ->
+    JSON5 text, as ZenohSettings.extra_json5 takes it."""
+    try:
+        with open(path) as f:
+            obj = json.load(f)
+    except OSError as e:
+        raise AuthFileError(f"zenoh config file {path!r}: {e.strerror}") from None
+    except json.JSONDecodeError as e:
+        raise AuthFileError(f"zenoh config file {path!r} is not JSON: {e}") from None
+    if not isinstance(obj, dict) or not all(isinstance(k, str) for k in obj):
+        raise AuthFileError(f"zenoh config file {path!r} must hold an object of key path -> value")
+    return {k: json.dumps(v) for k, v in obj.items()}
 
 
 def write_auth_file(path: str) -> str:

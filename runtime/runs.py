@@ -296,7 +296,8 @@ def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout:
 
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
-           rerun: str | None = None, seed: int = 0, auth: str | None = None) -> int:
+           rerun: str | None = None, seed: int = 0, auth: str | None = None,
+           zenoh_config: str | None = None) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
@@ -311,7 +312,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
             write_auth_file(auth)
     read_auth_file(auth)  # a malformed file is named before anything starts
     py = [sys.executable, "-m", "selfnav"]
-    cfg_args = [*cfg_args, "--auth", auth]
+    cfg_args = [*cfg_args, "--auth", auth] + (["--zenoh-config", zenoh_config] if zenoh_config else [])
 
     def start_learner(endpoint: str) -> subprocess.Popen:
         return subprocess.Popen(py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed",

@@ -118,6 +118,16 @@ def _auth_arg(p, train: bool = False):
     p.add_argument("--auth", default=None, metavar="FILE",
                    help="Zenoh user/password authentication: FILE holds user:password lines; this process presents "
                    "the first and admits only peers that present one of them" + extra)
+    p.add_argument("--zenoh-config", default=None, metavar="FILE",
+                   help="a JSON object of further zenoh config entries, key path -> value, e.g. "
+                   '{"transport/link/tls/root_ca_certificate": "ca.pem"} with tls/ endpoints (deploy/README.md)')
+
+
+def _zenoh_extra(a) -> dict:
+    """--zenoh-config FILE: a JSON object of zenoh config entries, key path -> value (e.g. TLS certificates)."""
+    from selfnav.protocol.transport import read_zenoh_extra
+
+    return read_zenoh_extra(a.zenoh_config) if getattr(a, "zenoh_config", None) else {}
 
 
 def _init_args(p):
@@ -141,7 +151,7 @@ def cmd_train(a) -> int:
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
                 progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed, max_restarts=a.max_restarts,
-                auth=a.auth)
+                auth=a.auth, zenoh_config=a.zenoh_config)
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -156,7 +166,7 @@ def cmd_learner(a) -> int:
 
     listen = [] if a.listen in ("", "none") else [a.listen]
     mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
-    settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [], auth_file=a.auth)
+    settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [], auth_file=a.auth, extra_json5=_zenoh_extra(a))
     try:
         core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
                            progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
@@ -176,7 +186,7 @@ def cmd_actor(a) -> int:
     from selfnav.protocol.transport import ZenohSettings
 
     run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
-              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth), rerun=a.rerun)
+              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth, extra_json5=_zenoh_extra(a)), rerun=a.rerun)
     return 0
 
 
@@ -185,7 +195,7 @@ def cmd_router(a) -> int:
 
     from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 
-    t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen, auth_file=a.auth))
+    t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen, auth_file=a.auth, extra_json5=_zenoh_extra(a)))
     print(f"zenoh router listening on {a.listen}; Ctrl-C to stop", file=sys.stderr)
     try:
         while True:
@@ -291,7 +301,7 @@ def cmd_record(a) -> int:
     from selfnav.protocol.transport import ZenohSettings, ZenohTransport
 
     print(f"recording selfnav/{a.run}/** to {a.out}; Ctrl-C to stop", file=sys.stderr)
-    res = record_live(ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth)), a.run,
+    res = record_live(ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth, extra_json5=_zenoh_extra(a))), a.run,
                       a.out,
                       seconds=a.seconds)
     print(json.dumps(res))

@@ -1,6 +1,7 @@
 """Access control on loopback: zenoh user/password from a credentials file. A stranger without credentials can
 neither steer the actors nor feed the learner, in the peer and in the router topology."""
 
+import shutil
 import subprocess
 import sys
 import threading
@@ -135,3 +136,45 @@ def test_wrong_or_missing_credentials_are_named(tmp_path):
     r = subprocess.run([sys.executable, "-m", "selfnav", "actor", "--preset", "tiny", "--connect", ep, "--auth",
                         str(tmp_path / "missing.txt")], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "missing.txt' does not exist" in r.stderr
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="openssl is needed to make test certificates")
+def test_tls_from_a_zenoh_config_file(tmp_path):
+    """TLS through --zenoh-config files: a listener with a certificate signed by a test CA, a client that trusts the
+    CA receives what is sent; a client without the CA reaches no one."""
+    import json as _json
+
+    from selfnav.protocol.transport import read_zenoh_extra
+
+    d = str(tmp_path)
+
+    def ssl(*args):
+        subprocess.run(["openssl", *args], cwd=d, check=True, capture_output=True, timeout=60)
+
+    ssl("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", "ca.key", "-out", "ca.pem", "-days", "1",
+        "-subj", "/CN=selfnav-test-ca")
+    ssl("req", "-newkey", "rsa:2048", "-nodes", "-keyout", "server.key", "-out", "server.csr", "-subj", "/CN=localhost")
+    (tmp_path / "ext.cnf").write_text("subjectAltName=DNS:localhost,IP:127.0.0.1\n")
+    ssl("x509", "-req", "-in", "server.csr", "-CA", "ca.pem", "-CAkey", "ca.key", "-CAcreateserial", "-out",
+        "server.pem", "-days", "1", "-extfile", "ext.cnf")
+    (tmp_path / "listen.json").write_text(_json.dumps({"transport/link/tls/listen_certificate": f"{d}/server.pem",
+                                                       "transport/link/tls/listen_private_key": f"{d}/server.key"}))
+    (tmp_path / "connect.json").write_text(_json.dumps({"transport/link/tls/root_ca_certificate": f"{d}/ca.pem"}))
+    port = free_endpoint().rsplit(":", 1)[1]
+    ep = f"tls/localhost:{port}"
+    listener = ZenohTransport(ZenohSettings(listen=[ep], extra_json5=read_zenoh_extra(str(tmp_path / "listen.json"))))
+    try:
+        got = Inbox()
+        listener.subscribe(keys.all_of(RUN, "weights"), got)
+        client = ZenohTransport(ZenohSettings(connect=[ep], open_timeout_s=10,
+                                              extra_json5=read_zenoh_extra(str(tmp_path / "connect.json"))))
+        try:
+            for i in range(5):
+                client.put(keys.weights(RUN, "explore"), _weights(i))
+            assert wait_until(lambda: got.count() == 5, 20)
+        finally:
+            client.close()
+        with pytest.raises(ConnectError):
+            ZenohTransport(ZenohSettings(connect=[ep], open_timeout_s=1))
+    finally:
+        listener.close()
