@@ -71,12 +71,16 @@ def _stranger_gets_nothing(listen_side, actor, stranger_settings, learner_in):
                 stranger.put(keys.control(RUN), _control())
                 stranger.put(keys.weights(RUN, "explore"), _weights(1000 + i))
                 stranger.put(keys.traj(RUN, "a0"), b"SNAV-chunk")
+        # the actor's subscription takes a moment to reach the learner: probe until one arrives
+        assert wait_until(lambda: listen_side.put(keys.weights(RUN, "explore"), _weights(500)) or
+                          actor_in.count("weights") > 0, 30, poll=0.1)
         for i in range(20):
             listen_side.put(keys.weights(RUN, "explore"), _weights(i))
-        assert wait_until(lambda: actor_in.count("weights") >= 20, 20)
+        ours = lambda: sorted(m.meta["version"] for _, m in actor_in.got if m.meta["version"] < 500)  # noqa: E731
+        assert wait_until(lambda: len(ours()) >= 20, 30)
         wait_until(lambda: False, 2.0)  # 2 s more for anything late
-        assert actor_in.count("weights") == 20 and actor_in.count("control") == 0
-        assert sorted(m.meta["version"] for _, m in actor_in.got) == list(range(20))  # the learner's, not forged
+        assert ours() == list(range(20)) and actor_in.count("control") == 0  # the learner's 20, nothing forged
+        assert not [m for _, m in actor_in.got if 1000 <= m.meta["version"]]
         assert learner_in.count() == 0
         assert not [m for _, m in spy.got if m.meta["version"] < 1000]  # the stranger hears its own puts only
     finally:
@@ -169,9 +173,8 @@ def test_tls_from_a_zenoh_config_file(tmp_path):
         client = ZenohTransport(ZenohSettings(connect=[ep], open_timeout_s=10,
                                               extra_json5=read_zenoh_extra(str(tmp_path / "connect.json"))))
         try:
-            for i in range(5):
-                client.put(keys.weights(RUN, "explore"), _weights(i))
-            assert wait_until(lambda: got.count() == 5, 20)
+            assert wait_until(lambda: client.put(keys.weights(RUN, "explore"), _weights(0)) or got.count() > 0, 30,
+                              poll=0.1)  # the first that arrives: the TLS link is up and the subscription known
         finally:
             client.close()
         with pytest.raises(ConnectError):
