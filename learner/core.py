@@ -26,8 +26,11 @@ from selfnav.storage.atomic import atomic_save, remove_stale_tmp, trim_jsonl
 
 
 
-def _nbytes(msg: Message) -> int:
-    return sum(np.asarray(a).nbytes for a in msg.arrays.values())
+def _nbytes(part: Message | np.ndarray) -> int:
+    """Bytes held by an unfinished part: a walk's frames or an episode's chunk."""
+    if isinstance(part, np.ndarray):
+        return part.nbytes
+    return sum(np.asarray(a).nbytes for a in part.arrays.values())
 
 
 def _finite(model: torch.nn.Module) -> bool:
@@ -127,15 +130,13 @@ class LearnerCore:
         parts = self.walk_parts.setdefault(key, [])
         if msg.meta["chunk"] != len(parts):
             self.counters["walks_incomplete"] += 1  # a chunk went missing: drop the walk, it would mislabel pairs
-            self._drop_unfinished(self.walk_parts, key)
+            self._take_unfinished(self.walk_parts, key)
             return
         parts.append(np.array(msg.arrays["obs"]))
-        self._grew(parts[-1].nbytes)
+        self._grew(_nbytes(parts[-1]))
         self.counters["env_steps"] += len(msg.arrays["obs"])
         if msg.meta["last"]:
-            frames = self.walk_parts.pop(key)
-            self.unfinished_bytes -= sum(f.nbytes for f in frames)
-            self.walks.append(np.concatenate(frames))
+            self.walks.append(np.concatenate(self._take_unfinished(self.walk_parts, key)))
 
     def _on_traj(self, msg: Message):
         m = msg.meta
@@ -146,19 +147,19 @@ class LearnerCore:
         parts = self.partial.setdefault(key, [])
         if m["chunk"] != len(parts):
             self.counters["episodes_incomplete"] += 1
-            self._drop_unfinished(self.partial, key)
+            self._take_unfinished(self.partial, key)
             return
         parts.append(msg)
         self._grew(_nbytes(msg))
         self.counters["env_steps"] += len(msg.arrays["actions"])
         if m["last"]:
-            chunks = self.partial.pop(key)
-            self.unfinished_bytes -= sum(_nbytes(c) for c in chunks)
-            self.episodes.append(self._assemble(chunks))
+            self.episodes.append(self._assemble(self._take_unfinished(self.partial, key)))
 
-    def _drop_unfinished(self, store: dict, key) -> None:
+    def _take_unfinished(self, store: dict, key) -> list:
+        """Remove a walk's frames or an episode's chunks from its store, and from the unfinished byte count."""
         parts = store.pop(key, [])
-        self.unfinished_bytes -= sum(p.nbytes if isinstance(p, np.ndarray) else _nbytes(p) for p in parts)
+        self.unfinished_bytes -= sum(_nbytes(p) for p in parts)
+        return parts
 
     def _grew(self, n: int) -> None:
         """Count n more unfinished bytes; past runtime.unfinished_mb, drop the oldest unfinished walks/episodes."""
@@ -166,7 +167,7 @@ class LearnerCore:
         limit = self.cfg.runtime.unfinished_mb * 2**20
         while self.unfinished_bytes > limit and (self.walk_parts or self.partial):
             store = self.walk_parts if self.walk_parts else self.partial
-            self._drop_unfinished(store, next(iter(store)))  # dicts keep arrival order: the oldest first
+            self._take_unfinished(store, next(iter(store)))  # dicts keep arrival order: the oldest first
             self.counters["evicted_unfinished"] += 1
 
     def _assemble(self, chunks: list[Message]) -> dict:
@@ -387,7 +388,7 @@ class LearnerCore:
         self.stage = stage
         self._t_stage = time.time()
         self.episodes, self.partial = [], {}
-        self.unfinished_bytes = sum(f.nbytes for parts in self.walk_parts.values() for f in parts)
+        self.unfinished_bytes = sum(_nbytes(f) for parts in self.walk_parts.values() for f in parts)
         self.save_checkpoint(tag=f"stage_{stage}")
 
     def _record(self, row: dict):

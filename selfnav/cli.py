@@ -123,11 +123,12 @@ def _auth_arg(p, train: bool = False):
                    '{"transport/link/tls/root_ca_certificate": "ca.pem"} with tls/ endpoints (deploy/README.md)')
 
 
-def _zenoh_extra(a) -> dict:
-    """--zenoh-config FILE: a JSON object of zenoh config entries, key path -> value (e.g. TLS certificates)."""
-    from selfnav.protocol.transport import read_zenoh_extra
+def _zenoh(a, **kw):
+    """The ZenohSettings of a process: kw (mode, listen, connect) plus its --auth and --zenoh-config files."""
+    from selfnav.protocol.transport import ZenohSettings, read_zenoh_extra
 
-    return read_zenoh_extra(a.zenoh_config) if getattr(a, "zenoh_config", None) else {}
+    extra = read_zenoh_extra(a.zenoh_config) if a.zenoh_config else {}
+    return ZenohSettings(**kw, auth_file=a.auth, extra_json5=extra)
 
 
 def _init_args(p):
@@ -162,11 +163,9 @@ def cmd_learner(a) -> int:
     from selfnav.runtime.runs import EXIT_ADDRESS_IN_USE, AddressInUse, run_learner
 
     torch.set_num_threads(a.threads)
-    from selfnav.protocol.transport import ZenohSettings
-
     listen = [] if a.listen in ("", "none") else [a.listen]
     mode = a.zenoh_mode or ("client" if not listen else "peer")  # a learner that only connects talks via a router
-    settings = ZenohSettings(mode=mode, listen=listen, connect=a.connect or [], auth_file=a.auth, extra_json5=_zenoh_extra(a))
+    settings = _zenoh(a, mode=mode, listen=listen, connect=a.connect or [])
     try:
         core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
                            progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
@@ -183,19 +182,17 @@ def cmd_actor(a) -> int:
     import socket
 
     ident = a.id if a.id != "auto" else re.sub(r"[^A-Za-z0-9_.-]", "-", socket.gethostname())
-    from selfnav.protocol.transport import ZenohSettings
-
     run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
-              settings=ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth, extra_json5=_zenoh_extra(a)), rerun=a.rerun)
+              settings=_zenoh(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun)
     return 0
 
 
 def cmd_router(a) -> int:
     import time
 
-    from selfnav.protocol.transport import ZenohSettings, ZenohTransport
+    from selfnav.protocol.transport import ZenohTransport
 
-    t = ZenohTransport(ZenohSettings(mode="router", listen=a.listen, auth_file=a.auth, extra_json5=_zenoh_extra(a)))
+    t = ZenohTransport(_zenoh(a, mode="router", listen=a.listen))
     print(f"zenoh router listening on {a.listen}; Ctrl-C to stop", file=sys.stderr)
     try:
         while True:
@@ -298,11 +295,10 @@ def cmd_auth_new(a) -> int:
 
 def cmd_record(a) -> int:
     from selfnav.dashboards.mcap_record import record_live
-    from selfnav.protocol.transport import ZenohSettings, ZenohTransport
+    from selfnav.protocol.transport import ZenohTransport
 
     print(f"recording selfnav/{a.run}/** to {a.out}; Ctrl-C to stop", file=sys.stderr)
-    res = record_live(ZenohTransport(ZenohSettings(mode=a.zenoh_mode, connect=[a.connect], auth_file=a.auth, extra_json5=_zenoh_extra(a))), a.run,
-                      a.out,
+    res = record_live(ZenohTransport(_zenoh(a, mode=a.zenoh_mode, connect=[a.connect])), a.run, a.out,
                       seconds=a.seconds)
     print(json.dumps(res))
     return 0
