@@ -143,11 +143,11 @@ def goal_limit(curriculum: int, update: int, unit: str) -> float | None:
 
 
 class ActorCore:
-    def __init__(self, cfg: Config, house, run: str, actor_id: str, seed: int = 0):
+    def __init__(self, cfg: Config, house, run: str, actor_id: str, seed: int = 0, device: str | torch.device = "cpu"):
         self.cfg, self.run, self.id = cfg, run, actor_id
         self.rng = np.random.default_rng(seed)
         torch.manual_seed(seed)
-        self.models = build_models(cfg)
+        self.models = {k: m.to(device) for k, m in build_models(cfg).items()}  # batched inference there
         for m in self.models.values():
             m.eval()
         self.versions = {name: -1 for name in self.models}
@@ -272,7 +272,7 @@ class ActorCore:
             goals, goal_feats = self._goals() if nav_phase else (None, None)
             # g(x_t) goes on the wire only for a navigation policy that sees it (policy.see_g)
             send_feat = nav_phase and getattr(self.models["navigate"], "g_dim", 0)
-            feats = [self.agent.g[i].numpy().copy() if send_feat else None for i in range(len(self.slots))]
+            feats = [self.agent.g[i].cpu().numpy().copy() if send_feat else None for i in range(len(self.slots))]
             logits, values = self.agent.policy("navigate" if nav_phase else "explore",
                                                [s.obs for s in self.slots], [s.t for s in self.slots], goals,
                                                goal_feats)
@@ -342,7 +342,7 @@ class ActorCore:
             feat = self.agent.embed([view])[0]
             goal.key = rnet.memory_key(feat[None])[0]
         else:
-            probs = memory.reach_probs(self.agent.g[i]).numpy()
+            probs = memory.reach_probs(self.agent.g[i]).cpu().numpy()
             far = np.flatnonzero(probs < self.cfg.memory.tau)
             if limit is not None and memory.prev_closest is not None:  # near on the agent's own graph first
                 within = memory.graph.distances_from(memory.prev_closest)[far] <= limit
@@ -412,7 +412,7 @@ class ActorCore:
             arrays["last_value"] = np.float32(end_value if end_value is not None else 0.0)
             if s.goal.images:
                 arrays["goal_images"] = np.stack(s.goal.images)
-                arrays["goal_feats"] = torch.stack(s.goal.feats).numpy()
+                arrays["goal_feats"] = torch.stack(s.goal.feats).cpu().numpy()
             meta["episode_stats"] = {**s.stats, "coverage_m2": s.truth.coverage.m2, "memory_size": memory.size,
                                      "graph_edges": len(memory.graph.edges()), "steps": s.t}
         s.chunk += 1

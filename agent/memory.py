@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from selfnav.agent.device import model_device
 from selfnav.agent.nets import ReachabilityNet
 
 
@@ -95,13 +96,15 @@ class MemoryGraph:
 
 
 class SceneMemory:
-    """The SMB of one episode, with its graph. All tensors on CPU; `rnet` is used in eval mode, without gradients."""
+    """The SMB of one episode, with its graph. Its tensors live on `rnet`'s device; `rnet` is used in eval mode,
+    without gradients."""
 
     def __init__(self, rnet: ReachabilityNet, tau: float, capacity: int, obs_shape: tuple[int, int, int]):
         self.rnet, self.tau, self.capacity = rnet, tau, capacity
         d, hidden = rnet.feat_dim, rnet.f_b.out_features
-        self.feats = torch.zeros(capacity, d)
-        self.keys = torch.zeros(capacity, hidden)
+        dev = model_device(rnet)
+        self.feats = torch.zeros(capacity, d, device=dev)
+        self.keys = torch.zeros(capacity, hidden, device=dev)
         self.obs = np.zeros((capacity, *obs_shape), np.uint8)
         self.steps = np.full(capacity, -1, np.int64)
         self.size = 0
@@ -118,7 +121,7 @@ class SceneMemory:
     def reach_probs(self, g_x: torch.Tensor) -> torch.Tensor:
         """R(x_t, m) for every entry m, in one batched call: g_x [D] -> [J]."""
         if self.size == 0:
-            return torch.zeros(0)
+            return torch.zeros(0, device=self.feats.device)
         q = self.rnet.query_key(g_x[None])  # [1, H]
         return torch.sigmoid(self.rnet.logits_from_keys(q, self.keys[: self.size]))  # [J]
 
@@ -147,16 +150,17 @@ class SceneMemory:
 
     def export(self) -> tuple[np.ndarray, np.ndarray]:
         """The episode's memory for the learner: features [J, D] float32 and insertion steps [J] int64."""
-        return self.feats[: self.size].numpy().copy(), self.steps[: self.size].copy()
+        return self.feats[: self.size].cpu().numpy().copy(), self.steps[: self.size].copy()
 
 
 def memory_batch(memories: list[SceneMemory]) -> tuple[torch.Tensor, torch.Tensor]:
     """Several SMBs as one padded batch for the policies: features [E, J, D] and insertion steps [E, J] (-1 pads)."""
     J = max(1, max(m.size for m in memories))
     D = memories[0].feats.shape[1]
-    mem = torch.zeros(len(memories), J, D)
-    mem_step = torch.full((len(memories), J), -1, dtype=torch.long)
+    dev = memories[0].feats.device
+    mem = torch.zeros(len(memories), J, D, device=dev)
+    mem_step = torch.full((len(memories), J), -1, dtype=torch.long, device=dev)
     for i, m in enumerate(memories):
         mem[i, : m.size] = m.feats[: m.size]
-        mem_step[i, : m.size] = torch.from_numpy(m.steps[: m.size])
+        mem_step[i, : m.size] = torch.from_numpy(m.steps[: m.size]).to(dev)
     return mem, mem_step

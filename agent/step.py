@@ -13,14 +13,17 @@ import numpy as np
 import torch
 
 from selfnav.agent.config import Config
+from selfnav.agent.device import model_device
 from selfnav.agent.memory import MemoryStep, SceneMemory, memory_batch
 
 
 class AgentStep:
-    """The agent's state of n envs (one SMB each, and g of each env's latest view) and its batched step."""
+    """The agent's state of n envs (one SMB each, and g of each env's latest view) and its batched step. It runs on
+    the models' device (views go there; logits and values come back on the CPU); g and the SMBs stay there."""
 
     def __init__(self, models: dict, cfg: Config, n_envs: int):
         self.models = models
+        self.device = model_device(models["rnet"])
         e, m = cfg.env, cfg.memory
         self.memories = [SceneMemory(models["rnet"], m.tau, m.capacity, (e.height, e.width, 3)) for _ in range(n_envs)]
         self.g: list[torch.Tensor | None] = [None] * n_envs
@@ -36,7 +39,7 @@ class AgentStep:
         """g of each view x_t, in one batched pass, then the SMB update of its env at step t. envs: the envs the
         views belong to (default all, in order)."""
         envs = list(range(len(views))) if envs is None else envs
-        g = self.models["rnet"].embed(torch.from_numpy(np.stack(views)))  # [E, H, W, 3] -> [E, D]
+        g = self.models["rnet"].embed(self._to(views))  # [E, H, W, 3] -> [E, D]
         steps = []
         for k, i in enumerate(envs):
             self.g[i] = g[k]
@@ -46,7 +49,7 @@ class AgentStep:
     @torch.no_grad()
     def embed(self, views: list[np.ndarray]) -> torch.Tensor:
         """g of views that are not observations (goal views): [N, H, W, 3] -> [N, D]."""
-        return self.models["rnet"].embed(torch.from_numpy(np.stack(views)))
+        return self.models["rnet"].embed(self._to(views))
 
     @torch.no_grad()
     def policy(self, name: str, views: list[np.ndarray], t: list[int], goals: list[np.ndarray] | None = None,
@@ -54,14 +57,17 @@ class AgentStep:
         """Policy `name` ("explore" or "navigate") on every env's view x_t at step t (observed last) and its
         memory (padded), with the goal views when navigating: logits [E, A] and values [E]. A policy that sees g
         gets g(x_t) from the observation and g(x*) from goal_feats [E, D] (embedded here when not given)."""
-        obs = torch.from_numpy(np.stack(views))[:, None]  # [E, 1, H, W, 3]: one step per env
-        steps = torch.tensor(t, dtype=torch.long)[:, None]  # [E, 1]
+        obs = self._to(views)[:, None]  # [E, 1, H, W, 3]: one step per env
+        steps = torch.tensor(t, dtype=torch.long, device=self.device)[:, None]  # [E, 1]
         mem, mem_step = memory_batch(self.memories)
-        goal = None if goals is None else torch.from_numpy(np.stack(goals))[:, None]  # [E, 1, H, W, 3]
+        goal = None if goals is None else self._to(goals)[:, None]  # [E, 1, H, W, 3]
         policy, feat, goal_feat = self.models[name], None, None
         if getattr(policy, "g_dim", 0):
             feat = torch.stack(self.g)[:, None]  # [E, 1, D]
             if goals is not None:
                 goal_feat = (self.embed(goals) if goal_feats is None else goal_feats)[:, None]
         logits, values = policy(obs, steps, mem, mem_step, goal, feat, goal_feat)
-        return logits[:, 0], values[:, 0]
+        return logits[:, 0].cpu(), values[:, 0].cpu()
+
+    def _to(self, views: list[np.ndarray]) -> torch.Tensor:
+        return torch.from_numpy(np.stack(views)).to(self.device)

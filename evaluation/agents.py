@@ -50,7 +50,7 @@ class PolicyAgent:
         path = checkpoint or os.path.join(run, "checkpoints", "final.pt")
         if not os.path.exists(path):
             raise FileNotFoundError(f"{run}: no {os.path.relpath(path, run)}; has the run finished?")
-        ck = torch.load(path, weights_only=True)
+        ck = torch.load(path, weights_only=True, map_location="cpu")
         cfg = Config.from_dict(ck["config"])
         models = build_models(cfg)
         for k, m in models.items():

@@ -160,13 +160,13 @@ def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, seed: int = 0, qu
     with tqdm(total=n_pairs * 2, desc="SPTM locomotion", unit="pair", disable=quiet) as bar:
         loco = train_locomotion(walks, cfg.env.height, cfg.env.width, k_max=r.k, pairs=n_pairs, epochs=2,
                                 progress=bar)
-    ck = torch.load(rnet_checkpoint, weights_only=True)
+    ck = torch.load(rnet_checkpoint, weights_only=True, map_location="cpu")
     atomic_save({"locomotion": loco.state_dict(), "rnet": ck["models"]["rnet"], "config": cfg.to_dict()}, path)
     return path
 
 
 def load_sptm(path: str, seed: int = 0) -> SPTMAgent:
-    ck = torch.load(path, weights_only=True)
+    ck = torch.load(path, weights_only=True, map_location="cpu")
     cfg = Config.from_dict(ck["config"])
     rnet = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden)
     rnet.load_state_dict(ck["rnet"])

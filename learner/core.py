@@ -46,12 +46,14 @@ LOGP_FLOOR = -50.0
 
 
 class LearnerCore:
-    def __init__(self, cfg: Config, run: str, out: str, seed: int = 0, log=print):
+    def __init__(self, cfg: Config, run: str, out: str, seed: int = 0, log=print, device: str | torch.device = "cpu"):
         self.cfg, self.run, self.out, self.log = cfg, run, out, log
         self.seed = seed
+        self.device = torch.device(device)
+        """Where R trains and PPO updates; weights go out and checkpoints load as CPU arrays either way."""
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
-        self.models = build_models(cfg)
+        self.models = {k: m.to(self.device) for k, m in build_models(cfg).items()}
         self.opt = {}
         for name in ("explore", "navigate"):
             self.opt[name] = make_optimizer(self.models[name].parameters(), cfg.ppo)
@@ -226,6 +228,7 @@ class LearnerCore:
         E = self.cfg.ppo.episodes_per_batch
         eps, self.episodes = self.episodes[:E], self.episodes[E:]
         batch, stale = self.make_batch(eps, self.versions[name])
+        batch = {k: v.to(self.device) for k, v in batch.items()}
         self.counters["stale_steps"] += stale
         if not bool(batch["valid"].any()):  # every step too old: no update, no new version
             self.counters["batches_all_stale"] += 1
@@ -236,7 +239,9 @@ class LearnerCore:
         if name == "navigate" and every and self.counters["updates_navigate"] == 0:
             self.save_curve_snapshot()  # the policy before any navigation update
         before = copy.deepcopy((self.models[name].state_dict(), opt.state_dict(), sched.state_dict()))
+        t0 = time.perf_counter()
         stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo)
+        update_s = time.perf_counter() - t0
         if not _finite(self.models[name]):  # never published, never checkpointed: back to the weights before it
             self.models[name].load_state_dict(before[0])
             opt.load_state_dict(before[1])
@@ -253,7 +258,7 @@ class LearnerCore:
         steps = self.counters["env_steps"]
         row = {"stage": name, "update": self.counters[f"updates_{name}"], "version": self.versions[name],
                "env_steps": steps, "charts/SPS": (steps - self._steps_at_update) / max(now - self._t_update, 1e-6),
-               "stale_steps": stale, **stats}
+               "stale_steps": stale, "time/update_s": update_s, "batch_steps": int(batch["valid"].sum()), **stats}
         self._steps_at_update, self._t_update = steps, now
         for k in ("coverage_m2", "memory_size", "goals_reached", "oracle_goals_reached", "goals_set"):
             vals = [e["stats"].get(k) for e in eps if k in e["stats"]]
@@ -289,7 +294,7 @@ class LearnerCore:
     def init_from(self, path: str, stage: str) -> None:
         """Start at `stage` (explore or navigate) with the earlier stages' models taken from a checkpoint of another
         run: R for explore; R and the exploration policy for navigate. (`selfnav reproduce` shares them.)"""
-        ck = torch.load(path, weights_only=True)
+        ck = torch.load(path, weights_only=True, map_location="cpu")
         need = {"explore": ["rnet"], "navigate": ["rnet", "explore"]}[stage]
         for name in need:
             if ck["versions"].get(name, -1) < 0:
@@ -440,7 +445,7 @@ class LearnerCore:
                 self.log(f"resume: removed {name}, left by an interrupted write")
 
     def load_checkpoint(self, path: str):
-        ck = torch.load(path, weights_only=True)
+        ck = torch.load(path, weights_only=True, map_location="cpu")
         self.stage, self.versions = ck["stage"], dict(ck["versions"])
         self.counters = defaultdict(int, ck["counters"])
         for k, m in self.models.items():

@@ -26,7 +26,7 @@ def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor, last_v
     d_t marks that step t ended its episode (no bootstrap across it). Returns (advantages, returns = A + V)."""
     E, T = rewards.shape
     adv = torch.zeros_like(rewards)
-    next_adv = torch.zeros(E, dtype=rewards.dtype)
+    next_adv = torch.zeros(E, dtype=rewards.dtype, device=rewards.device)
     next_value = last_value.to(rewards.dtype)
     notdone = 1.0 - dones.to(rewards.dtype)
     for t in reversed(range(T)):
@@ -80,7 +80,7 @@ def policy_forward(policy: nn.Module, mb: dict):
     goal = goal_feat = None
     if "goal_images" in mb:
         E, T = mb["goal_id"].shape
-        rows = torch.arange(E)[:, None]
+        rows = torch.arange(E, device=mb["goal_id"].device)[:, None]
         goal = mb["goal_images"][rows, mb["goal_id"]]  # [E, G, ...] -> [E, T, ...]
         if "goal_feats" in mb:
             goal_feat = mb["goal_feats"][rows, mb["goal_id"]]  # [E, G, D] -> [E, T, D]
@@ -91,14 +91,14 @@ def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor) -> torch.Tensor
     """(A - mean) / (std + 1e-8), the mean and (unbiased) std over the valid steps only; with one valid step the std
     is taken as 1, with none the mean is over every step."""
     m = adv[valid].mean() if valid.any() else adv.mean()
-    s = adv[valid].std() if valid.sum() > 1 else torch.tensor(1.0)
+    s = adv[valid].std() if valid.sum() > 1 else torch.tensor(1.0, device=adv.device)
     return (adv - m) / (s + 1e-8)
 
 
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:
     """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes."""
     with torch.no_grad():
-        last_value = batch.get("last_value", torch.zeros(batch["rewards"].shape[0]))
+        last_value = batch.get("last_value", torch.zeros_like(batch["rewards"][:, 0]))
         adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], last_value, cfg.gamma, cfg.gae_lambda)
         adv = normalise_advantages(adv, batch["valid"])
     data = {**batch, "adv": adv, "ret": ret}
@@ -110,7 +110,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     for _ in range(cfg.epochs):
         perm = torch.randperm(E, generator=generator)
         for chunk in torch.chunk(perm, min(cfg.minibatches, E)):
-            mb = _select(data, chunk)
+            mb = _select(data, chunk.to(batch["actions"].device))
             logits, value = policy_forward(policy, mb)
             dist = torch.distributions.Categorical(logits=logits)
             loss = ppo_loss(dist.log_prob(mb["actions"]), mb["logp"], mb["adv"], value, mb["ret"], dist.entropy(),

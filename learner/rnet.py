@@ -8,6 +8,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from selfnav.agent.device import model_device
 from selfnav.agent.nets import ReachabilityNet
 
 
@@ -131,6 +132,7 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
     opt = torch.optim.SGD(net.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
     if opt_state is not None:
         opt.load_state_dict(opt_state)
+    dev = model_device(net)
     frames_t = torch.from_numpy(np.concatenate(walks))
     lens = [len(w) for w in walks]
     groups, steps = group_steps(cfg, lens)
@@ -143,9 +145,10 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
             walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng, cfg.walks_per_batch)
             lab_all = pair_labels(walk, t, cfg.k, cfg.gamma)
             i, j = np.nonzero(lab_all >= 0)  # f only on the labelled pairs
-            lab = torch.from_numpy(lab_all[i, j])
-            g = net.embed(augment_frames(frames_t[torch.from_numpy(idx)], cfg.augment_shift, gen))
-            logits = net.logits_from_keys(net.query_key(g)[torch.from_numpy(i)], net.memory_key(g)[torch.from_numpy(j)])
+            lab = torch.from_numpy(lab_all[i, j]).to(dev)
+            g = net.embed(augment_frames(frames_t[torch.from_numpy(idx)], cfg.augment_shift, gen).to(dev))
+            ii, jj = torch.from_numpy(i).to(dev), torch.from_numpy(j).to(dev)
+            logits = net.logits_from_keys(net.query_key(g)[ii], net.memory_key(g)[jj])
             loss = balanced_pair_loss(logits, lab)
             opt.zero_grad(set_to_none=True)
             loss.backward()
@@ -202,6 +205,7 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
     if opt_state is not None:
         opt.load_state_dict(opt_state)
     frames_t = torch.from_numpy(frames)
+    dev = model_device(net)
     history = []
     for epoch in range(start_epoch, cfg.epochs):
         net.train()
@@ -211,8 +215,8 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
             idx = pairs[order[b:b + cfg.batch]]
             if len(idx) < 2:
                 continue
-            xi, xj = frames_t[idx[:, 0]], frames_t[idx[:, 1]]
-            y = torch.from_numpy(idx[:, 2])
+            xi, xj = frames_t[idx[:, 0]].to(dev), frames_t[idx[:, 1]].to(dev)
+            y = torch.from_numpy(idx[:, 2]).to(dev)
             logits = net(xi, xj)
             loss = bce_reachability_loss(logits, y)
             opt.zero_grad(set_to_none=True)
@@ -256,13 +260,14 @@ def predict_pairs(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, b
     """R's probability for each (i, j) pair; g is computed once per distinct frame."""
     net.eval()
     used = np.unique(pairs[:, :2])
-    feats = torch.zeros(len(frames), net.feat_dim)
+    dev = model_device(net)
+    feats = torch.zeros(len(frames), net.feat_dim, device=dev)
     ft = torch.from_numpy(frames)
     for b in range(0, len(used), batch):
         sel = torch.from_numpy(used[b:b + batch])
-        feats[sel] = net.embed(ft[sel])
-    gi, gj = feats[torch.from_numpy(pairs[:, 0])], feats[torch.from_numpy(pairs[:, 1])]
-    return torch.sigmoid(net.f(gi, gj)).numpy()
+        feats[sel.to(dev)] = net.embed(ft[sel].to(dev))
+    gi, gj = feats[torch.from_numpy(pairs[:, 0]).to(dev)], feats[torch.from_numpy(pairs[:, 1]).to(dev)]
+    return torch.sigmoid(net.f(gi, gj)).cpu().numpy()
 
 
 def pair_metrics(probs: np.ndarray, labels: np.ndarray) -> dict:

@@ -48,7 +48,7 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
     start, opt_state, history = 0, None, []
     ckpt_path = os.path.join(out, "rnet_ckpt.pt")
     if resume and os.path.exists(ckpt_path):
-        ck = torch.load(ckpt_path, weights_only=True)
+        ck = torch.load(ckpt_path, weights_only=True, map_location="cpu")
         net.load_state_dict(ck["model"])
         start, opt_state, history = ck["epoch"], ck["optim"], ck["history"]
         rng = np.random.default_rng([seed + 2, start])
@@ -79,12 +79,12 @@ def load_rnet(folder: str) -> tuple[ReachabilityNet, Config]:
     net = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden)
     weights = os.path.join(folder, "rnet.pt")
     if os.path.exists(weights):
-        net.load_state_dict(torch.load(weights, weights_only=True))
+        net.load_state_dict(torch.load(weights, weights_only=True, map_location="cpu"))
     else:
         for tag in ("final", "stage_navigate", "stage_explore"):
             ck_path = os.path.join(folder, "checkpoints", f"{tag}.pt")
             if os.path.exists(ck_path):
-                ck = torch.load(ck_path, weights_only=True)
+                ck = torch.load(ck_path, weights_only=True, map_location="cpu")
                 if ck["versions"].get("rnet", -1) >= 0:
                     net.load_state_dict(ck["models"]["rnet"])
                     break

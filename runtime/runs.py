@@ -105,10 +105,12 @@ def _live(target, run, role):
     return LiveView(target, run, role)
 
 
-def _learner_core(cfg, out, run, seed, resume, log, init=None):
+def _learner_core(cfg, out, run, seed, resume, log, init=None, device="cpu"):
     """init: (checkpoint path, stage) to start from another run's earlier stages (ignored when resuming)."""
 
-    core = LearnerCore(cfg, run, out, seed=seed, log=log)
+    core = LearnerCore(cfg, run, out, seed=seed, log=log, device=device)
+    if core.device.type != "cpu":
+        log(f"learner on {core.device}")
     ck = os.path.join(out, "checkpoints", "latest.pt")
     if resume and os.path.exists(ck):
         core.load_checkpoint(ck)
@@ -121,21 +123,23 @@ def _learner_core(cfg, out, run, seed, resume, log, init=None):
 
 def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
               run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None,
-              init=None, record: str | None = None, rerun: str | None = None):
+              init=None, record: str | None = None, rerun: str | None = None, device="cpu", actor_device="cpu"):
     """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
     run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests);
-    record: an MCAP file that receives all the wire traffic; rerun: a live Rerun target (dashboards.live)."""
+    record: an MCAP file that receives all the wire traffic; rerun: a live Rerun target (dashboards.live);
+    device, actor_device: where the learner trains and the actors infer (torch devices)."""
 
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out, quiet)
     bus = InProcBus()
-    core = _learner_core(cfg, out, run, seed, resume, log, init)
+    core = _learner_core(cfg, out, run, seed, resume, log, init, device)
     bar = Progress(cfg, progress)
     live = _live(rerun, run, "a0")
     if live is not None:
         core.on_row = live.metrics
     learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
-    actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i),
+    actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i,
+                                                                device=actor_device),
                           threaded_send=False, log=log, live=live if i == 0 else None) for i in range(n_actors)]
     recorder = None
     if record:
@@ -171,7 +175,8 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
 
 
 def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int = 0, resume: bool = False,
-                progress: bool = True, settings: ZenohSettings | None = None, init=None, rerun: str | None = None):
+                progress: bool = True, settings: ZenohSettings | None = None, init=None, rerun: str | None = None,
+                device="cpu"):
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out)
     settings = settings or ZenohSettings(listen=[listen])
@@ -181,7 +186,7 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
         if "Address already in use" in str(e):
             raise AddressInUse(f"cannot listen on {settings.listen}: the address is in use") from None
         raise
-    core = _learner_core(cfg, out, run, seed, resume, log, init)
+    core = _learner_core(cfg, out, run, seed, resume, log, init, device)
     live = _live(rerun, run, "learner")
     if live is not None:
         core.on_row = live.metrics
@@ -205,7 +210,7 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
 
 
 def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: int = 0,
-              settings: ZenohSettings | None = None, rerun: str | None = None):
+              settings: ZenohSettings | None = None, rerun: str | None = None, device="cpu"):
     import torch
 
     torch.set_num_threads(1)
@@ -213,7 +218,7 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
     transport = ZenohTransport(settings)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed), live=_live(rerun, run, actor_id))
+    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed, device=device), live=_live(rerun, run, actor_id))
     try:
         worker.run(stop)
     except KeyboardInterrupt:
@@ -297,11 +302,12 @@ def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout:
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
            rerun: str | None = None, seed: int = 0, auth: str | None = None,
-           zenoh_config: str | None = None) -> int:
+           zenoh_config: str | None = None, device: str = "auto", actor_device: str = "cpu") -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
-    OUT/auth.txt, kept on resume). Returns the learner's exit code."""
+    OUT/auth.txt, kept on resume); device, actor_device: the learner's and the actors' --device. Returns the
+    learner's exit code."""
     chosen = endpoint is None
     check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
@@ -316,7 +322,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
 
     def start_learner(endpoint: str) -> subprocess.Popen:
         return subprocess.Popen(py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed",
-                                      str(seed)] + (["--resume"] if resume else [])
+                                      str(seed), "--device", device] + (["--resume"] if resume else [])
                                 + ([] if progress else ["--no-progress"])
                                 + (["--init-from", init[0], "--init-stage", init[1]] if init else [])
                                 + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else []))
@@ -336,7 +342,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
             log(f"{endpoint} was taken before the learner could listen on it: trying another port")
         actors = ActorPool(lambda i, seed_i, live: subprocess.Popen(
             py + ["actor", *cfg_args, "--run", run, "--id", f"a{i}", "--connect", endpoint, "--seed", str(seed_i),
-                  *live], stdout=subprocess.DEVNULL), seed, max_restarts, log,
+                  "--device", actor_device, *live], stdout=subprocess.DEVNULL), seed, max_restarts, log,
             live=lambda i: ["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else [])
         if learner.poll() is None:
             for i in range(n_actors):

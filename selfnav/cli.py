@@ -79,14 +79,22 @@ def _cfg_args(p: argparse.ArgumentParser):
     p.add_argument("--preset", default="cpu", choices=PRESETS, help="config preset (default cpu)")
     p.add_argument("--house", default="0", help="house seed or spec JSON path (default 0)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
-                   help="override one config field, e.g. --set stages.explore_updates=5 (repeatable)")
+                   help="override one config field, e.g. --set stages.explore_updates=5 (repeatable; the environment "
+                   "variable SELFNAV_SET holds more, space-separated, applied first)")
+
+
+SET_ENV = "SELFNAV_SET"
+"""Overrides from the environment, space-separated SECTION.FIELD=VALUE items applied before --set: for launches
+whose command lines are fixed (compose's SET in deploy/.env)."""
 
 
 def _config(a):
+    import shlex
+
     from selfnav.agent.config import apply_overrides
 
     try:
-        return apply_overrides(_preset_cfg(a.preset), a.overrides)
+        return apply_overrides(_preset_cfg(a.preset), shlex.split(os.environ.get(SET_ENV, "")) + a.overrides)
     except ValueError as e:
         raise SystemExit(f"invalid configuration: {e}")
 
@@ -110,6 +118,20 @@ def _rerun_arg(p):
     p.add_argument("--rerun", default=None, metavar="TARGET",
                    help="live Rerun logging: a rerun+http:// URL of a viewer (e.g. from `rerun --serve-web --bind "
                    "127.0.0.1`), or a .rrd file (debug mode)")
+
+
+def _device_arg(p, default: str, what: str, flag: str = "--device"):
+    p.add_argument(flag, default=default, metavar="DEVICE",
+                   help=f"where {what} runs: auto (CUDA when torch sees a GPU, else the CPU), cpu, cuda or cuda:N "
+                   f"(default {default})")
+
+
+def _devices(a) -> tuple:
+    """The torch devices of --device (and --actor-device), checked before anything starts."""
+    from selfnav.agent.device import resolve_device
+
+    return tuple(resolve_device(getattr(a, k), "--" + k.replace("_", "-")) for k in ("device", "actor_device")
+                 if hasattr(a, k))
 
 
 def _auth_arg(p, train: bool = False):
@@ -146,13 +168,15 @@ def cmd_train(a) -> int:
     cfg = _config(a)
     if a.mode == "debug":
         torch.set_num_threads(a.threads)
+        device, actor_device = _devices(a)
         core = run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
-                         progress=not a.no_progress, init=_init(a), rerun=a.rerun)
+                         progress=not a.no_progress, init=_init(a), rerun=a.rerun, device=device,
+                         actor_device=actor_device)
         print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
         return 0
     rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
                 progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed, max_restarts=a.max_restarts,
-                auth=a.auth, zenoh_config=a.zenoh_config)
+                auth=a.auth, zenoh_config=a.zenoh_config, device=a.device, actor_device=a.actor_device)
     print(json.dumps({"out": a.out, "learner_exit_code": rc}))
     return rc
 
@@ -168,7 +192,8 @@ def cmd_learner(a) -> int:
     settings = _zenoh(a, mode=mode, listen=listen, connect=a.connect or [])
     try:
         core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
-                           progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun)
+                           progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun,
+                           device=_devices(a)[0])
     except AddressInUse as e:
         print(f"selfnav learner: {e}", file=sys.stderr)
         return EXIT_ADDRESS_IN_USE
@@ -182,9 +207,22 @@ def cmd_actor(a) -> int:
     import socket
 
     ident = a.id if a.id != "auto" else re.sub(r"[^A-Za-z0-9_.-]", "-", socket.gethostname())
-    run_actor(_config(a), a.house, a.run, ident, a.connect, seed=a.seed,
-              settings=_zenoh(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun)
+    seed = actor_seed_arg(a.seed)
+    print(f"actor {ident}: seed {seed}", file=sys.stderr)
+    run_actor(_config(a), a.house, a.run, ident, a.connect, seed=seed,
+              settings=_zenoh(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun, device=_devices(a)[0])
     return 0
+
+
+def actor_seed_arg(text: str) -> int:
+    """--seed of an actor: an integer, or 'auto' for a fresh one from the OS (replicas started alike, e.g. by
+    compose, then walk apart, and so does a restarted container)."""
+    if text == "auto":
+        return int.from_bytes(os.urandom(4), "little") & 0x7FFFFFFF
+    try:
+        return int(text)
+    except ValueError:
+        raise SystemExit(f"--seed must be an integer or 'auto', got {text!r}") from None
 
 
 def cmd_router(a) -> int:
@@ -207,6 +245,23 @@ def cmd_bench_system(a) -> int:
 
     res = bench_system(preset=a.preset, house=a.house, window=a.window, train=not a.no_train)
     print(json.dumps(res, indent=1) if a.json else res)
+    return 0
+
+
+def cmd_bench_feed(a) -> int:
+    from selfnav.runtime.feed import feed_report
+
+    try:
+        res = feed_report(a.run, window=a.window)
+    except ValueError as e:
+        raise SystemExit(f"selfnav bench feed: {e}")
+    if a.json:
+        print(json.dumps(res, indent=1))
+    else:
+        for stage, r in res["stages"].items():
+            print(f"{stage}: the learner consumes {r['learner_steps_per_s']} steps/s ({r['steps_per_update']} steps "
+                  f"per update, {r['update_s_median']} s each); one actor collects {r['actor_steps_per_s']} steps/s; "
+                  f"one learner feeds {r['actors_one_learner_feeds']} actors")
     return 0
 
 
@@ -364,6 +419,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
                     "minutes before crashing has its budget back (default 10)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _device_arg(tr, "auto", "the learner (R training, PPO updates)")
+    _device_arg(tr, "cpu", "each actor's batched inference", flag="--actor-device")
     _auth_arg(tr, train=True)
     _init_args(tr)
     _rerun_arg(tr)
@@ -382,6 +439,7 @@ def build_parser() -> argparse.ArgumentParser:
     le.add_argument("--seed", type=int, default=0)
     le.add_argument("--threads", type=int, default=2, help="torch threads (default 2: R trains while actors wait)")
     le.add_argument("--no-progress", action="store_true")
+    _device_arg(le, "auto", "the learner (R training, PPO updates)")
     _auth_arg(le)
     _init_args(le)
     _rerun_arg(le)
@@ -392,7 +450,9 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument("--run", default="run")
     ac.add_argument("--id", default="a0", help="actor id (letters, digits, _ - .); 'auto' uses the host name")
     ac.add_argument("--connect", default="tcp/127.0.0.1:7447", help="learner or router endpoint")
-    ac.add_argument("--seed", type=int, default=1)
+    ac.add_argument("--seed", default="1", help="an integer (default 1), or 'auto': a fresh seed from the OS, "
+                    "logged (for replicas started alike)")
+    _device_arg(ac, "cpu", "this actor's batched inference (g, R and the policies)")
     _auth_arg(ac)
     ac.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
                     help="peer (default: straight to the learner) or client (through a router)")
@@ -488,6 +548,12 @@ def build_parser() -> argparse.ArgumentParser:
     bk.add_argument("--out", default=None, help="folder for soak.json, soak.png and the run (default: a temp dir)")
     bk.add_argument("--json", action="store_true")
     bk.set_defaults(fn=cmd_bench_soak)
+    bf = bench.add_parser("feed", help="how many actors one learner feeds: a run's update time per stage against one "
+                          "actor's collection rate (measured now, on the run's config, house and weights)")
+    bf.add_argument("run", help="a run folder (its metrics.jsonl records time/update_s)")
+    bf.add_argument("--window", type=float, default=20.0, help="seconds of actor collection measured per stage")
+    bf.add_argument("--json", action="store_true")
+    bf.set_defaults(fn=cmd_bench_feed)
     bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration and "
                           "navigation stage steps/s over the env and g alone, weight broadcast latency")
     bs.add_argument("--preset", default="quick", choices=PRESETS)
@@ -501,6 +567,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    from selfnav.agent.device import DeviceError
     from selfnav.protocol.transport import AuthFileError, ConnectError
     from selfnav.runtime.runs import check_fresh
 
@@ -508,6 +575,11 @@ def main(argv=None) -> int:
         try:
             check_fresh(args.out, args.resume)
         except ValueError as e:
+            raise SystemExit(f"selfnav {args.cmd}: {e}")
+    if hasattr(args, "device"):
+        try:
+            _devices(args)
+        except DeviceError as e:
             raise SystemExit(f"selfnav {args.cmd}: {e}")
     if getattr(args, "cmd", None) == "router" and not args.listen:
         args.listen = ["tcp/127.0.0.1:7447"]
