@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: demo test install clean bench lint mutation
+.PHONY: demo test install clean bench lint mutation wheelhouse base-image image compose-test
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,34 @@ mutation: $(STAMP)
 	rm -rf mutants
 	OMP_NUM_THREADS=1 SELFNAV_FUZZ_EXAMPLES=200 $(VENV)/bin/mutmut run --max-children 2
 	$(PY) tests/mutation_report.py --out docs/mutation.md
+
+# Containers (deploy/README.md). ENGINE is podman by default (docker works where its engine runs); podman reads
+# deploy/podman/containers.conf (runc, lower ulimits). `make image` builds selfnav:latest with no image registry:
+# a debootstrap base (deploy/base-image.sh, root needed) and the project's pinned wheels from the host.
+ENGINE ?= podman
+IMAGE ?= selfnav:latest
+BASE_IMAGE ?= localhost/selfnav-base:bookworm
+export CONTAINERS_CONF ?= $(CURDIR)/deploy/podman/containers.conf
+WHEELS := deploy/wheelhouse/.filled
+
+$(WHEELS): pyproject.toml $(STAMP)
+	$(PY) -m pip wheel -q -w deploy/wheelhouse torch==2.13.0 .
+	rm -f deploy/wheelhouse/selfnav-*.whl
+	touch $(WHEELS)
+
+wheelhouse: $(WHEELS)
+
+base-image:
+	deploy/base-image.sh $(BASE_IMAGE) $(ENGINE)
+
+image: $(WHEELS) base-image
+	$(ENGINE) build -f deploy/Dockerfile -t $(IMAGE) --build-arg BASE=$(BASE_IMAGE) \
+		--build-arg PIP_ARGS="--no-index --find-links /wheels" .
+
+# The compose topology run as containers (router, learner, 2 actors, dashboard; tiny preset): minutes, not part of
+# `make test` (which skips tests/test_compose.py unless SELFNAV_COMPOSE_TEST=1).
+compose-test: image
+	SELFNAV_COMPOSE_TEST=1 IMAGE=$(IMAGE) ENGINE=$(ENGINE) $(PY) -m pytest -q -s tests/test_compose.py
 
 bench: $(STAMP)
 	$(VENV)/bin/selfnav bench env --json
