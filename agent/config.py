@@ -31,6 +31,9 @@ class EnvConfig:
     """Rooms per floor of generated houses (None: drawn from 5..8)."""
     n_floors: int = 1
     """Floors of generated houses (1 or 2)."""
+    renderer: str = "tiny"
+    """PyBullet's renderer: "tiny" (TinyRenderer, CPU; the default everywhere) or "egl" (the EGL plugin, for GPU
+    hosts; slower under software GL). The two shade views differently: keep one renderer for a whole run."""
 
 
 @dataclass
@@ -211,6 +214,8 @@ class Config:
         e, r, m, pp = self.env, self.rnet, self.memory, self.ppo
         if e.width < 16 or e.height < 16:
             errs.append(f"env.width/height must be at least 16, got {e.width}x{e.height}")
+        if e.renderer not in ("tiny", "egl"):
+            errs.append(f"env.renderer must be 'tiny' or 'egl', got {e.renderer!r}")
         if e.n_floors not in (1, 2):
             errs.append(f"env.n_floors must be 1 or 2, got {e.n_floors}")
         if not 0 < m.tau < 1:

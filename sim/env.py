@@ -134,4 +134,5 @@ def make_env(house, cfg: Config, max_steps: int):
     """`selfnav/House-v0` at the config's env settings (view size, step, turn, rooms, floors)."""
     e = cfg.env
     return gym.make("selfnav/House-v0", house=house, width=e.width, height=e.height, forward_step=e.forward_step,
-                    turn_deg=e.turn_deg, max_steps=max_steps, n_rooms=e.n_rooms, n_floors=e.n_floors)
+                    turn_deg=e.turn_deg, max_steps=max_steps, n_rooms=e.n_rooms, n_floors=e.n_floors,
+                    renderer=e.renderer)

@@ -162,6 +162,16 @@ def house_meshes(spec: HouseSpec) -> dict[int, _Mesh]:
     return meshes
 
 
+def _write_obj(path: str, verts, uvs, normals, tris) -> None:
+    """A triangle mesh as a Wavefront OBJ file (1-based indices; vertex, texture and normal share an index)."""
+    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in verts]
+    lines += [f"vt {u:.6f} {v:.6f}" for u, v in uvs]
+    lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in normals]
+    lines += ["f " + " ".join(f"{i + 1}/{i + 1}/{i + 1}" for i in tris[t:t + 3]) for t in range(0, len(tris), 3)]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
 class World:
     """One house in its own PyBullet client, rendering RGB views at any pose."""
 
@@ -196,9 +206,15 @@ class World:
                 idx = mesh.idx[k:k + MAX_VERTS // 4 * 6]
                 used = sorted(set(idx))
                 remap = {o: n for n, o in enumerate(used)}
-                vs = p.createVisualShape(p.GEOM_MESH, vertices=[mesh.v[i] for i in used],
-                                         indices=[remap[i] for i in idx], uvs=[mesh.uv[i] for i in used],
-                                         normals=[mesh.n[i] for i in used], physicsClientId=cid)
+                verts, uvs, normals = [mesh.v[i] for i in used], [mesh.uv[i] for i in used], [mesh.n[i] for i in used]
+                tris = [remap[i] for i in idx]
+                if self._renderer == p.ER_TINY_RENDERER:
+                    vs = p.createVisualShape(p.GEOM_MESH, vertices=verts, indices=tris, uvs=uvs, normals=normals,
+                                             physicsClientId=cid)
+                else:  # the EGL plugin crashes on meshes given as arrays: it loads them from a file
+                    obj = os.path.join(self._tex_dir, f"mesh{mat_id}_{k}.obj")
+                    _write_obj(obj, verts, uvs, normals, tris)
+                    vs = p.createVisualShape(p.GEOM_MESH, fileName=obj, physicsClientId=cid)
                 body = p.createMultiBody(0, -1, vs, physicsClientId=cid)
                 p.changeVisualShape(body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=cid)
 

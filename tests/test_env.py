@@ -68,3 +68,46 @@ def test_truncation_and_ground_truth_api():
         view = base.render_view(state, yaw)
         assert view.shape == (32, 32, 3)
     env.close()
+
+
+EGL_SCRIPT = """
+import json, sys
+import numpy as np
+from selfnav.agent.config import apply_overrides, preset
+from selfnav.sim.env import make_env
+views = {}
+for r in ("tiny", "egl"):
+    e = make_env(2, apply_overrides(preset("cpu"), [f"env.renderer={r}"]), max_steps=100)
+    o, _ = e.reset(seed=0)
+    seq = [o] + [e.step(a)[0] for a in (0, 0, 1, 0, 2, 0)]
+    views[r] = np.stack(seq).astype(float)
+    e.close()
+t, g = views["tiny"], views["egl"]
+print("RESULT " + json.dumps({"shape": list(g.shape[1:]), "mad": float(np.abs(t - g).mean()),
+                              "corr": float(np.corrcoef(t.ravel(), g.ravel())[0, 1]), "std": float(g.std())}))
+"""
+
+
+def test_the_egl_renderer_draws_the_same_scenes():
+    """env.renderer=egl (GPU hosts) renders the house TinyRenderer renders: same size, close pixels. In a child
+    process: a crash of the GL stack fails this test, not the suite. (Meshes go to the EGL plugin as OBJ files: it
+    crashed on meshes given as arrays.)"""
+    import json
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", EGL_SCRIPT], capture_output=True, text=True, timeout=300)
+    if "EGL renderer plugin could not be loaded" in r.stderr:
+        pytest.skip("no EGL on this host")
+    assert r.returncode == 0, r.stderr[-2000:]
+    res = json.loads(next(line for line in r.stdout.splitlines() if line.startswith("RESULT "))[7:])
+    assert res["shape"] == [64, 64, 3]
+    assert res["std"] > 10  # a scene, not a blank frame
+    assert res["corr"] > 0.8 and res["mad"] < 25, res  # measured: 12.0 mean absolute difference of 0-255 values
+
+
+def test_an_unknown_renderer_is_refused():
+    from selfnav.agent.config import apply_overrides, preset
+
+    with pytest.raises(ValueError, match="env.renderer must be 'tiny' or 'egl', got 'vulkan'"):
+        apply_overrides(preset("tiny"), ["env.renderer=vulkan"])
