@@ -131,6 +131,10 @@ class MapView(NamedTuple):
     smb_xy: list
     edges: list
     view: np.ndarray | None
+    goal_view: np.ndarray | None = None
+    """The current navigation goal's view (None outside navigation or before a goal is set)."""
+    goal_xy: tuple | None = None
+    """Where the goal view was seen (ground truth)."""
 
 
 def goal_limit(curriculum: int, update: int, unit: str) -> float | None:
@@ -189,7 +193,11 @@ class ActorCore:
         s, memory = self.slots[i], self.agent.memories[i]
         xy = [(st.x, st.y) for st in s.truth.mem_states]
         edges = [[xy[a], xy[b]] for a, b in memory.graph.edges() if a < len(xy) and b < len(xy)]
-        return MapView(s.env.unwrapped.geometry, list(s.truth.path), xy, edges, s.obs)
+        goal_view = goal_xy = None
+        if self.stage == "navigate" and s.goal.index is not None and s.goal.images:
+            goal_view, g = s.goal.images[-1], s.truth.goal_state
+            goal_xy = (g.x, g.y) if g is not None else None
+        return MapView(s.env.unwrapped.geometry, list(s.truth.path), xy, edges, s.obs, goal_view, goal_xy)
 
     # rollouts
     def collect(self) -> list[Message]:

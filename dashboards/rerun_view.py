@@ -13,25 +13,35 @@ import os
 import numpy as np
 import rerun as rr
 
+from selfnav.dashboards.blueprint import APP_ID, blueprint
 from selfnav.evaluation.agents import PolicyAgent, run_house
 from selfnav.evaluation.run_eval import eval_env
 
-SCALARS = ("charts/SPS", "episode/coverage_m2", "episode/memory_size", "reward/curiosity", "reward/ec",
-           "reward/sparse_nav", "reward/dense_nav", "losses/policy", "losses/value", "losses/entropy",
-           "losses/approx_kl", "episode/goals_reached")
+SKIP = ("time", "update", "version", "env_steps", "stage")
+"""Row fields that are not curves (the timelines, and the stage in the path)."""
+
+
+def log_row(rec: rr.RecordingStream, row: dict, index: int | None = None) -> int:
+    """Every finite number of one metrics row as a scalar under training/<stage>/<key>, on the `update` and
+    `env_steps` timelines. Returns how many were logged."""
+    rec.set_time("update", sequence=int(row.get("update", 0) if index is None else index))
+    rec.set_time("env_steps", sequence=int(row.get("env_steps", 0)))
+    n = 0
+    for k, v in row.items():
+        if k in SKIP or isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            continue
+        rec.log(f"training/{row.get('stage', 'unknown')}/{k}", rr.Scalars(float(v)))
+        n += 1
+    return n
 
 
 def log_metrics(rec: rr.RecordingStream, metrics_path: str) -> int:
     n = 0
     with open(metrics_path) as f:
-        for i, line in enumerate(f):
-            row = json.loads(line)
-            rec.set_time("update", sequence=i)
-            rec.set_time("env_steps", sequence=int(row.get("env_steps", 0)))
-            for k in SCALARS:
-                if k in row and row[k] is not None and np.isfinite(row[k]):
-                    rec.log(f"training/{row['stage']}/{k}", rr.Scalars(float(row[k])))
-            n += 1
+        for line in f:
+            if line.strip():
+                log_row(rec, json.loads(line))
+                n += 1
     return n
 
 
@@ -80,7 +90,8 @@ def log_episode(rec: rr.RecordingStream, env, agent, steps: int, seed: int = 0):
 
 def record_run(run: str, out_rrd: str | None = None, steps: int | None = None, serve: bool = False) -> dict:
     """A recording of a run folder: its metrics, and one episode of its trained exploration policy."""
-    rec = rr.RecordingStream("selfnav", recording_id=os.path.basename(os.path.abspath(run)))
+    rec = rr.RecordingStream(APP_ID, recording_id=os.path.basename(os.path.abspath(run)))
+    rec.send_blueprint(blueprint())
     if serve:
         url = rec.serve_grpc()
         rr.serve_web_viewer(connect_to=url)

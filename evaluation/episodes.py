@@ -35,7 +35,10 @@ def explore_episode(env, agent, steps: int, seed: int = 0) -> tuple[float, list]
 
 
 def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps: int, seed: int = 0,
-                    progress=None) -> dict:
+                    progress=None, observer=None) -> dict:
+    """The protocol above over every goal of `evalset`. observer (optional, e.g. a Rerun recording) is told of
+    every episode start `episode(k, state)`, every step `step(t, obs, state, goal_index)` (goal_index None while
+    exploring) and every finished goal `goal_done(record, goal_state)`."""
     base = env.unwrapped
     geo = base.geometry
     records = []
@@ -44,10 +47,14 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
     while g < len(evalset):
         obs, _ = env.reset(seed=seed + episode)
         agent.reset()
+        if observer is not None:
+            observer.episode(episode, base.state)
         t = 0
         for _ in range(explore_steps):
             obs, *_ = env.step(agent.act(obs, t))
             t += 1
+            if observer is not None:
+                observer.step(t, obs, base.state, None)
         steps_left = nav_steps
         while steps_left > 0 and g < len(evalset):
             goal, view = evalset.states[g], evalset.views[g]
@@ -64,8 +71,12 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
                 steps_left -= 1
                 walked += math.hypot(base.state.x - x0, base.state.y - y0)
                 reached = dist() <= SUCCESS_RADIUS
+                if observer is not None:
+                    observer.step(t, obs, base.state, g)
             records.append({"goal": g, "episode": episode, "success": bool(reached), "shortest_m": start_d,
                             "walked_m": walked, "steps": used, "from_entrance_m": float(evalset.start_distance[g])})
+            if observer is not None:
+                observer.goal_done(records[-1], goal)
             g += 1
             if progress is not None:
                 progress.update(1)

@@ -6,7 +6,6 @@ import json
 import os
 
 import numpy as np
-from tqdm import tqdm
 
 from selfnav.agent.config import Config
 from selfnav.evaluation.agents import PolicyAgent, RandomAgent, run_house
@@ -14,6 +13,7 @@ from selfnav.evaluation.episodes import explore_episode, navigation_eval
 from selfnav.sim.env import make_env
 from selfnav.sim.evalset import EvalSet, make_eval_set
 from selfnav.storage.atomic import atomic_write_text
+from selfnav.storage.progress import progress_bar
 
 
 def eval_env(house, cfg: Config):
@@ -34,9 +34,10 @@ def get_eval_set(path: str, env, house, n: int) -> EvalSet:
 
 
 def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None = None,
-             coverage_episodes: int | None = None, seed: int = 0, quiet: bool = False, navigate: bool = True) -> dict:
+             coverage_episodes: int | None = None, seed: int = 0, quiet: bool = False, navigate: bool = True,
+             observer=None) -> dict:
     """Coverage of `coverage_episodes` (default stages.coverage_episodes) exploration episodes and (navigate=True)
-    the navigation protocol."""
+    the navigation protocol; observer(env, eval_set) -> an observer of navigation_eval (recordings)."""
     env = eval_env(house, cfg)
     es = get_eval_set(eval_set_path, env, house, n_goals or cfg.stages.eval_goals)
     st = cfg.stages
@@ -44,20 +45,21 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
     covs = [explore_episode(env, agent, st.nav_explore_steps, seed=seed + k)[0] for k in range(coverage_episodes)]
     nav = {}
     if navigate:
-        with tqdm(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal",
+        with progress_bar(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal",
                   disable=quiet) as bar:
-            nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar)
+            nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar,
+                                  observer=observer(env, es) if observer is not None else None)
     env.close()
     return {"house": str(house), "preset": cfg.preset, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
             "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, **nav}
 
 
 def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, seed: int = 0,
-             random_baseline: bool = False, quiet: bool = False) -> dict:
+             random_baseline: bool = False, quiet: bool = False, observer=None) -> dict:
     agent = RandomAgent(seed) if random_baseline else PolicyAgent.from_run(run, seed=seed)
     house = run_house(run)
     res = evaluate(agent, agent_cfg(run), house, eval_set or os.path.join(run, "evalset.npz"), n_goals, seed=seed,
-                   quiet=quiet)
+                   quiet=quiet, observer=observer)
     res["run"] = run
     res["method"] = "random" if random_baseline else "ours"
     name = "eval_random.json" if random_baseline else "eval.json"

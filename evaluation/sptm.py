@@ -22,12 +22,12 @@ import torch.nn as nn
 import torch.nn.functional as F
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
-from tqdm import tqdm
 
 from selfnav.agent.config import Config
 from selfnav.agent.nets import PolicyCNN, ReachabilityNet
 from selfnav.learner.rnet_job import collect_walks
 from selfnav.storage.atomic import atomic_save
+from selfnav.storage.progress import progress_bar
 
 
 class LocomotionNet(nn.Module):
@@ -157,7 +157,7 @@ def train_sptm_job(house, cfg, rnet_checkpoint: str, out: str, seed: int = 0, qu
     r = cfg.rnet
     _, walks = collect_walks(house, cfg, r.n_walks, r.walk_len, seed=777 + 1009 * seed, quiet=quiet)
     n_pairs = r.n_walks * r.pairs_per_walk // 2
-    with tqdm(total=n_pairs * 2, desc="SPTM locomotion", unit="pair", disable=quiet) as bar:
+    with progress_bar(total=n_pairs * 2, desc="SPTM locomotion", unit="pair", disable=quiet) as bar:
         loco = train_locomotion(walks, cfg.env.height, cfg.env.width, k_max=r.k, pairs=n_pairs, epochs=2,
                                 progress=bar)
     ck = torch.load(rnet_checkpoint, weights_only=True, map_location="cpu")

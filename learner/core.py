@@ -69,6 +69,9 @@ class LearnerCore:
         self.history: list[dict] = []
         self.metrics_rows = 0  # lines of metrics.jsonl this run has written (a checkpoint keeps the count)
         self.on_row = None  # called with every metrics row (live dashboards)
+        self.on_event = None  # called with a line of text at each checkpoint (live dashboards)
+        self.actors_alive = 0  # set by the worker that watches liveliness; reported in the rows
+        self.steps_by_actor: dict[str, int] = defaultdict(int)  # env steps received from each actor since a row
         self._t_stage = time.time()
         self._steps_at_update = 0
         self._t_update = time.time()
@@ -154,6 +157,7 @@ class LearnerCore:
         parts.append(msg)
         self._grew(_nbytes(msg))
         self.counters["env_steps"] += len(msg.arrays["actions"])
+        self.steps_by_actor[m["actor"]] += len(msg.arrays["actions"])
         if m["last"]:
             self.episodes.append(self._assemble(self._take_unfinished(self.partial, key)))
 
@@ -256,9 +260,13 @@ class LearnerCore:
             self.save_curve_snapshot()
         now = time.time()
         steps = self.counters["env_steps"]
+        dt = max(now - self._t_update, 1e-6)
         row = {"stage": name, "update": self.counters[f"updates_{name}"], "version": self.versions[name],
-               "env_steps": steps, "charts/SPS": (steps - self._steps_at_update) / max(now - self._t_update, 1e-6),
-               "stale_steps": stale, "time/update_s": update_s, "batch_steps": int(batch["valid"].sum()), **stats}
+               "env_steps": steps, "charts/SPS": (steps - self._steps_at_update) / dt,
+               "stale_steps": stale, "time/update_s": update_s, "batch_steps": int(batch["valid"].sum()),
+               "actors/alive": self.actors_alive, **stats}
+        row.update({f"actors/{who}/steps_per_s": n / dt for who, n in sorted(self.steps_by_actor.items())})
+        self.steps_by_actor.clear()
         self._steps_at_update, self._t_update = steps, now
         for k in ("coverage_m2", "memory_size", "goals_reached", "oracle_goals_reached", "goals_set"):
             vals = [e["stats"].get(k) for e in eps if k in e["stats"]]
@@ -423,6 +431,9 @@ class LearnerCore:
         atomic_save(sd, os.path.join(self.out, "checkpoints", "latest.pt"))
         if tag:
             atomic_save(sd, os.path.join(self.out, "checkpoints", f"{tag}.pt"))
+        if self.on_event is not None:
+            self.on_event(f"checkpoint {tag or 'latest'}: stage {self.stage}, versions {self.versions}, "
+                          f"{self.counters['env_steps']} env steps")
 
     def save_curve_snapshot(self):
         """The models now, for a learning curve's evaluation: checkpoints/curve_<navigation update>.pt (the same

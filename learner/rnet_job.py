@@ -12,7 +12,6 @@ import os
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from selfnav.agent.config import Config
 from selfnav.agent.nets import ReachabilityNet
@@ -20,12 +19,13 @@ from selfnav.learner.rnet import fit_rnet, pair_metrics, predict_pairs, stack_wa
 from selfnav.sim.env import make_env
 from selfnav.sim.rollout import random_walk
 from selfnav.storage.atomic import atomic_save, atomic_write_text
+from selfnav.storage.progress import progress_bar
 
 
 def collect_walks(house, cfg: Config, n_walks: int, walk_len: int, seed: int, quiet: bool = False):
     env = make_env(house, cfg, max_steps=walk_len + 1)
     rng = np.random.default_rng(seed)
-    with tqdm(total=n_walks * walk_len, desc="random walks", unit="step", disable=quiet) as bar:
+    with progress_bar(total=n_walks * walk_len, desc="random walks", unit="step", disable=quiet) as bar:
         walks = [random_walk(env, walk_len, rng, progress=bar) for _ in range(n_walks)]
     return env, walks
 
@@ -60,7 +60,7 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
         atomic_save(net.state_dict(), os.path.join(out, "rnet.pt"))
         atomic_write_text(os.path.join(out, "history.json"), json.dumps(history, indent=1))
 
-    with tqdm(desc="train R", disable=quiet) as bar:
+    with progress_bar(desc="train R", disable=quiet) as bar:
         fit_rnet(net, [w.obs for w in walks], r, rng, progress=bar, start_epoch=start, opt_state=opt_state,
                  on_epoch=on_epoch, pair_rng=np.random.default_rng(seed + 1))
     if not os.path.exists(os.path.join(out, "rnet.pt")):

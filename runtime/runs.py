@@ -16,6 +16,7 @@ import time
 from selfnav.actors.core import ActorCore
 from selfnav.agent.config import Config
 from selfnav.dashboards.live import LiveView
+from selfnav.storage.progress import progress_bar
 from selfnav.dashboards.mcap_record import WireRecorder
 from selfnav.learner.core import LearnerCore
 from selfnav.protocol.transport import (InProcBus, InProcTransport, ZenohSettings, ZenohTransport, read_auth_file,
@@ -66,12 +67,10 @@ class Progress:
     """A one-line progress display: stage, updates, env steps, steps/s, latest rewards and coverage."""
 
     def __init__(self, cfg: Config, enabled: bool = True):
-        from tqdm import tqdm
-
         self.cfg = cfg
         total = 1 + cfg.stages.explore_updates + cfg.stages.navigate_updates
-        self.bar = tqdm(total=total, desc="rnet", unit="update", disable=not enabled, dynamic_ncols=True,
-                        mininterval=1.0)
+        self.bar = progress_bar(total=total, desc="rnet", unit="update", disable=not enabled, dynamic_ncols=True,
+                                mininterval=1.0)
         self.seen = 0
 
     def __call__(self, worker: LearnerWorker):
@@ -105,6 +104,17 @@ def _live(target, run, role):
     return LiveView(target, run, role)
 
 
+def _with_events(core, log, live):
+    """The learner's metrics rows, log lines (actors joining and leaving, stage changes, rejected messages) and
+    checkpoints go to the live view too; returns the log to use from here on."""
+    def both(line: str):
+        log(line)
+        live.event(line)
+
+    core.on_row, core.on_event, core.log = live.metrics, live.event, both
+    return both
+
+
 def _learner_core(cfg, out, run, seed, resume, log, init=None, device="cpu"):
     """init: (checkpoint path, stage) to start from another run's earlier stages (ignored when resuming)."""
 
@@ -136,7 +146,7 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     bar = Progress(cfg, progress)
     live = _live(rerun, run, "a0")
     if live is not None:
-        core.on_row = live.metrics
+        log = _with_events(core, log, live)
     learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
     actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i,
                                                                 device=actor_device),
@@ -189,7 +199,7 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
     core = _learner_core(cfg, out, run, seed, resume, log, init, device)
     live = _live(rerun, run, "learner")
     if live is not None:
-        core.on_row = live.metrics
+        log = _with_events(core, log, live)
     bar = Progress(cfg, progress)
     log(f"learner listening on {settings.listen or settings.connect}, run {run!r}")
     stop = threading.Event()
@@ -218,7 +228,8 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
     transport = ZenohTransport(settings)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed, device=device), live=_live(rerun, run, actor_id))
+    worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed, device=device),
+                         live=_live(rerun, run, actor_id))
     try:
         worker.run(stop)
     except KeyboardInterrupt:

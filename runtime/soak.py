@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 
-from tqdm import tqdm
+from selfnav.storage.progress import progress_bar
 
 
 def _rss_mb(pid: int) -> float | None:
@@ -63,7 +63,7 @@ def soak(preset: str = "quick", house: str = "0", minutes: float = 30.0, actors:
     samples, t0 = [], time.monotonic()
     metrics = os.path.join(folder, "metrics.jsonl")
     try:
-        with tqdm(total=int(minutes * 60), desc="soak", unit="s", disable=not progress) as bar:
+        with progress_bar(total=int(minutes * 60), desc="soak", unit="s", disable=not progress) as bar:
             while time.monotonic() - t0 < minutes * 60 and launcher.poll() is None:
                 time.sleep(sample_s)
                 row = _last_row(metrics) or {}

@@ -257,6 +257,7 @@ class LearnerWorker:
                 self._welcome_due = True
             else:
                 self.alive.discard(who)
+            self.core.actors_alive = len(self.alive)
         now = self.clock()
         if self._welcome_due and now - self._last_welcome >= self.welcome_every_s:
             self._welcome_due, self._last_welcome = False, now  # newcomers need the current weights and stage

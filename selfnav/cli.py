@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import sys
+import time
 
 from selfnav.agent.config import PRESETS  # config is plain dataclasses: cheap to import for --help
 
@@ -166,19 +167,51 @@ def cmd_train(a) -> int:
     from selfnav.runtime.runs import launch, run_debug
 
     cfg = _config(a)
+    viewer = None
+    if a.dashboard:
+        from selfnav.dashboards.serve import start_viewer
+
+        viewer = start_viewer()
+        a.rerun = viewer.grpc_url
+        print(f"dashboard: open {viewer.web_url}", flush=True)
+    try:
+        rc = _train(a, cfg, torch, launch, run_debug)
+        _print_summary(a, rc)
+        if viewer is not None:
+            print(f"dashboard: still served at {viewer.web_url}; Ctrl-C closes it", flush=True)
+            if sys.stdin.isatty():
+                while viewer.proc.poll() is None:
+                    time.sleep(1)
+    except KeyboardInterrupt:
+        if viewer is None:
+            raise
+        rc = 0
+    finally:
+        if viewer is not None:
+            viewer.close()
+    return rc
+
+
+def _train(a, cfg, torch, launch, run_debug) -> int:
     if a.mode == "debug":
         torch.set_num_threads(a.threads)
         device, actor_device = _devices(a)
-        core = run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
-                         progress=not a.no_progress, init=_init(a), rerun=a.rerun, device=device,
-                         actor_device=actor_device)
-        print(json.dumps({"out": a.out, "stage": core.stage, "env_steps": core.counters["env_steps"]}))
-        return 0
-    rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
-                progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed, max_restarts=a.max_restarts,
-                auth=a.auth, zenoh_config=a.zenoh_config, device=a.device, actor_device=a.actor_device)
-    print(json.dumps({"out": a.out, "learner_exit_code": rc}))
+        run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
+                  progress=not a.no_progress, init=_init(a), rerun=a.rerun, device=device, actor_device=actor_device)
+        rc = 0
+    else:
+        rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
+                    progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed,
+                    max_restarts=a.max_restarts, auth=a.auth, zenoh_config=a.zenoh_config, device=a.device,
+                    actor_device=a.actor_device)
     return rc
+
+
+def _print_summary(a, rc: int) -> None:
+    from selfnav.runtime.summary import format_summary, run_summary
+
+    s = run_summary(a.out)
+    print(json.dumps({**s, "learner_exit_code": rc}) if a.json else format_summary(s, rc), flush=True)
 
 
 def cmd_learner(a) -> int:
@@ -226,8 +259,6 @@ def actor_seed_arg(text: str) -> int:
 
 
 def cmd_router(a) -> int:
-    import time
-
     from selfnav.protocol.transport import ZenohTransport
 
     t = ZenohTransport(_zenoh(a, mode="router", listen=a.listen))
@@ -280,7 +311,17 @@ def cmd_eval(a) -> int:
     from selfnav.evaluation.run_eval import eval_run
 
     torch.set_num_threads(a.threads)
-    res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random, quiet=a.json)
+    recorder = None
+    if a.rerun:
+        from selfnav.dashboards.eval_view import EvalRecorder
+
+        recorder = EvalRecorder(a.rerun, os.path.basename(os.path.abspath(a.run)))
+    try:
+        res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random,
+                       quiet=a.json, observer=recorder)
+    finally:
+        if recorder is not None:
+            recorder.close()
     if a.json:
         print(json.dumps({k: v for k, v in res.items() if k != "goals"}, indent=1))
     else:
@@ -321,11 +362,12 @@ def cmd_reproduce(a) -> int:
 
 
 def cmd_dashboard(a) -> int:
-    import time
-
+    from selfnav.dashboards.blueprint import save_blueprint
     from selfnav.dashboards.rerun_view import record_run
 
     res = record_run(a.run, out_rrd=a.out, steps=a.steps, serve=a.serve)
+    if a.out:
+        res["blueprint"] = save_blueprint(os.path.splitext(a.out)[0] + ".rbl")
     print(json.dumps(res))
     if a.serve:
         print("serving the Rerun web viewer on 127.0.0.1; Ctrl-C to stop", file=sys.stderr)
@@ -419,11 +461,15 @@ def build_parser() -> argparse.ArgumentParser:
                     help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
                     "minutes before crashing has its budget back (default 10)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tr.add_argument("--json", action="store_true", help="end with the summary as one JSON object (for scripts)")
     _device_arg(tr, "auto", "the learner (R training, PPO updates)")
     _device_arg(tr, "cpu", "each actor's batched inference", flag="--actor-device")
     _auth_arg(tr, train=True)
     _init_args(tr)
     _rerun_arg(tr)
+    tr.add_argument("--dashboard", action="store_true",
+                    help="start a local Rerun web viewer on 127.0.0.1, print its address and stream the run to it "
+                    "(kept open after the run until Ctrl-C when run from a terminal)")
     tr.set_defaults(fn=cmd_train)
 
     le = sub.add_parser("learner", help="the learner process (started by `selfnav train`, or by hand/compose)")
@@ -472,6 +518,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--threads", type=int, default=2)
     ev.add_argument("--json", action="store_true")
+    ev.add_argument("--rerun", default=None, metavar="TARGET",
+                    help="record every goal (views, goal view, path, result) to FILE.rrd or a rerun+http:// viewer")
     ev.set_defaults(fn=cmd_eval)
 
     gr = sub.add_parser("graph", help="how well a run's memory graph measures distance (the dense reward's "
