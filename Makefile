@@ -22,7 +22,13 @@ demo: $(STAMP)
 	$(VENV)/bin/selfnav house show --seed 0 --out runs/demo/house
 	$(VENV)/bin/selfnav train --preset quick --house 0 --actors 2 --out runs/demo/train
 
+# The browser test (tests/test_browser.py) needs Debian's chromium and chromium-driver: installed here when
+# missing and this is a root shell with apt; otherwise that test skips, saying why.
 test: $(STAMP)
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+		{ [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
+		  apt-get install -y -q chromium chromium-driver >/dev/null 2>&1; } || \
+		echo "chromium not installed: tests/test_browser.py will skip"
 	OMP_NUM_THREADS=1 $(PY) -m pytest -q tests
 
 # The import-linter contract alone (make test runs it too, in tests/test_layers.py).

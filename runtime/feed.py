@@ -42,9 +42,10 @@ def learner_capacity(rows: list[dict]) -> dict:
 
 
 def actor_rate(cfg: Config, house, stage: str, models: dict | None = None, window: float = 20.0,
-               seed: int = 0) -> float:
+               seed: int = 0, live=None) -> float:
     """Env steps/s of one ActorCore collecting in `stage` with no learner (weights from `models`, else
-    untrained), after a warm-up, on this process's torch threads."""
+    untrained), after a warm-up, on this process's torch threads. live: a dashboards.live.LiveView that gets the
+    first env's map after every chunk, as an actor started with --rerun does."""
     actor = ActorCore(cfg, house, "feed", "a0", seed=seed)
     versions = {name: 0 for name in MODEL_NAMES}
     for name in MODEL_NAMES:
@@ -55,13 +56,42 @@ def actor_rate(cfg: Config, house, stage: str, models: dict | None = None, windo
     def steps(msgs) -> int:
         return sum(len(m.arrays["t"]) for m in msgs if m.type == "traj")
 
+    def collect():
+        msgs = actor.collect()
+        if live is not None and msgs:
+            live.actor_map(actor.map_view(0), actor.steps_done)
+        return msgs
+
     end = time.monotonic() + WARMUP_S
     while time.monotonic() < end:
-        actor.collect()
+        collect()
     n, t0 = 0, time.monotonic()
     while time.monotonic() - t0 < window:
-        n += steps(actor.collect())
+        n += steps(collect())
     return n / (time.monotonic() - t0)
+
+
+def dashboard_cost(preset_name: str = "cpu", house="0", window: float = 20.0, repeats: int = 3) -> dict:
+    """One actor's exploration steps/s without and with the live dashboard (streaming to a local web viewer at the
+    default rate: the map after every chunk), alternated `repeats` times; the ratio of the medians."""
+    from selfnav.agent.config import preset
+    from selfnav.dashboards.live import LiveView
+    from selfnav.dashboards.serve import start_viewer
+
+    torch.set_num_threads(1)
+    cfg = preset(preset_name)
+    viewer = start_viewer()
+    off, on = [], []
+    try:
+        live = LiveView(viewer.grpc_url, "bench", "a0")
+        for _ in range(repeats):
+            off.append(actor_rate(cfg, house, "explore", window=window))
+            on.append(actor_rate(cfg, house, "explore", window=window, live=live))
+        live.close()
+    finally:
+        viewer.close()
+    return {"preset": preset_name, "house": str(house), "window_s": window, "off_steps_per_s": off,
+            "on_steps_per_s": on, "on_over_off": round(float(np.median(on) / np.median(off)), 3)}
 
 
 def feed_report(run: str, window: float = 20.0) -> dict:

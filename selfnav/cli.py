@@ -296,6 +296,16 @@ def cmd_bench_feed(a) -> int:
     return 0
 
 
+def cmd_bench_dashboard(a) -> int:
+    from selfnav.runtime.feed import dashboard_cost
+
+    res = dashboard_cost(a.preset, a.house, window=a.window, repeats=a.repeats)
+    print(json.dumps(res, indent=1) if a.json else
+          f"actor steps/s with the live dashboard over without: {res['on_over_off']} (median of {a.repeats} "
+          f"{a.window:.0f} s windows each: {res['on_steps_per_s']} vs {res['off_steps_per_s']})")
+    return 0
+
+
 def cmd_bench_soak(a) -> int:
     from selfnav.runtime.soak import soak
 
@@ -602,6 +612,14 @@ def build_parser() -> argparse.ArgumentParser:
     bf.add_argument("--window", type=float, default=20.0, help="seconds of actor collection measured per stage")
     bf.add_argument("--json", action="store_true")
     bf.set_defaults(fn=cmd_bench_feed)
+    bd = bench.add_parser("dashboard", help="one actor's steps/s with the live dashboard on (streaming to a local "
+                          "web viewer) over off")
+    bd.add_argument("--preset", default="cpu", choices=PRESETS)
+    bd.add_argument("--house", default="0")
+    bd.add_argument("--window", type=float, default=20.0, help="seconds per measurement (default 20)")
+    bd.add_argument("--repeats", type=int, default=3, help="alternations of off and on (default 3)")
+    bd.add_argument("--json", action="store_true")
+    bd.set_defaults(fn=cmd_bench_dashboard)
     bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration and "
                           "navigation stage steps/s over the env and g alone, weight broadcast latency")
     bs.add_argument("--preset", default="quick", choices=PRESETS)
