@@ -8,10 +8,14 @@ schema (protocol.schema, as JSON) as the MCAP schema. A recording replays into a
 from __future__ import annotations
 
 import json
+import struct
 import threading
 import time
 
-from mcap.reader import make_reader
+import numpy as np
+import zstandard
+from mcap.exceptions import EndOfFile, McapError
+from mcap.reader import NonSeekingReader
 from mcap.writer import CompressionType, Writer
 
 from selfnav.protocol.codec import ProtocolError, decode
@@ -82,20 +86,75 @@ def record_live(transport, run: str, path: str, seconds: float | None = None) ->
     return {"out": path, "messages": sum(rec.counts.values()), "invalid": rec.invalid}
 
 
-def read_wire(path: str):
-    """Yield (key, log_time_ns, Message) for every message, checking CRCs and re-validating each payload."""
-    with open(path, "rb") as f:
-        reader = make_reader(f, validate_crcs=True)
-        for schema, channel, msg in reader.iter_messages(log_time_order=True):
-            if channel.message_encoding != ENCODING:
-                raise ValueError(f"{path}: channel {channel.topic} has encoding {channel.message_encoding!r}")
-            yield channel.topic, msg.log_time, decode(msg.data)
+_BROKEN = (McapError, EndOfFile, ValueError, OSError, RuntimeError, struct.error, zstandard.ZstdError)
+"""What the MCAP reader raises on a file that breaks off or is corrupt."""
 
 
-def summarize(path: str) -> dict:
+class RecordingError(ValueError):
+    """A recording that cannot be read to its end (truncated, corrupt, not selfnav's); names the file."""
+
+
+def read_wire(path: str, problems: list | None = None):
+    """Yield (key, log_time_ns, Message) for every message in file order, checking CRCs and re-validating each
+    payload. A file that breaks off (truncated, a bad CRC, a corrupt chunk) raises RecordingError naming the file
+    and how many messages came before, after yielding those; with `problems` (a list), the reason is appended there
+    instead and the readable part is all that is yielded. Invalid payloads are skipped and reported the same way."""
+    n = 0
+    try:
+        with open(path, "rb") as f:
+            reader = NonSeekingReader(f, validate_crcs=True)
+            for schema, channel, msg in reader.iter_messages(log_time_order=False):
+                if channel.message_encoding != ENCODING:
+                    raise RecordingError(f"{path}: channel {channel.topic} has encoding {channel.message_encoding!r}"
+                                         f", not {ENCODING!r}: not a selfnav wire recording")
+                try:
+                    m = decode(msg.data)
+                except ProtocolError as e:
+                    _problem(problems, f"{path}: message {n} on {channel.topic} is invalid ({e}); skipped")
+                    continue
+                n += 1
+                yield channel.topic, msg.log_time, m
+    except RecordingError:
+        raise
+    except _BROKEN as e:
+        why = f"{type(e).__name__}: {e}" if str(e) else type(e).__name__
+        _problem(problems, f"{path}: unreadable after {n} messages ({why}); the file is truncated or corrupt")
+
+
+def _problem(problems: list | None, text: str) -> None:
+    if problems is None:
+        raise RecordingError(text)
+    problems.append(text)
+
+
+def walks_from_recordings(paths: list[str], problems: list | None = None) -> tuple[list[np.ndarray], dict]:
+    """The stage-1 dataset in wire recordings: every complete random walk (all its chunks, in order, through the
+    last), as uint8 frames [T, H, W, 3]. Walks cut off by a truncated file or a lost chunk are left out and counted.
+    Returns (walks, report)."""
+    walks, parts, incomplete = [], {}, 0
+    for path in paths:
+        for _, _, m in read_wire(path, problems):
+            if m.type != "walk":
+                continue
+            key = (path, m.meta["actor"], m.meta["walk"])
+            got = parts.setdefault(key, [])
+            if m.meta["chunk"] != len(got):
+                incomplete += 1
+                parts.pop(key)
+                continue
+            got.append(np.array(m.arrays["obs"]))
+            if m.meta["last"]:
+                walks.append(np.concatenate(parts.pop(key)))
+    incomplete += len(parts)
+    return walks, {"files": len(paths), "walks": len(walks), "frames": int(sum(len(w) for w in walks)),
+                   "incomplete_walks": incomplete}
+
+
+def summarize(path: str, problems: list | None = None) -> dict:
+    """Messages by key and by type (of the readable part, with `problems`: see read_wire)."""
     counts: dict[str, int] = {}
     types: dict[str, int] = {}
-    for key, _, m in read_wire(path):
+    for key, _, m in read_wire(path, problems):
         counts[key] = counts.get(key, 0) + 1
         types[m.type] = types.get(m.type, 0) + 1
     return {"messages": sum(counts.values()), "by_key": counts, "by_type": types}

@@ -35,14 +35,23 @@ def walks_to_pairs(walks, cfg: Config, per_walk: int, rng) -> tuple[np.ndarray, 
     return stack_walk_pairs([w.obs for w in walks], per_walk, cfg.rnet.k, cfg.rnet.gamma, rng)
 
 
-def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False, quiet: bool = False) -> dict:
+def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False, quiet: bool = False,
+              walks: list[np.ndarray] | None = None) -> dict:
+    """Stage 1 alone: random walks in `house` (or the given walks' frames [T, H, W, 3], e.g. from recordings), then
+    R trained on them, checkpointed every epoch into `out`."""
     os.makedirs(out, exist_ok=True)
     atomic_write_text(os.path.join(out, "config.json"), cfg.to_json())
     with open(os.path.join(out, "house.json"), "w") as f:
         json.dump({"house": house}, f)
     torch.manual_seed(seed)
     r = cfg.rnet
-    _, walks = collect_walks(house, cfg, r.n_walks, r.walk_len, seed, quiet)
+    if walks is None:
+        walks = [w.obs for w in collect_walks(house, cfg, r.n_walks, r.walk_len, seed, quiet)[1]]
+    else:
+        shape = (cfg.env.height, cfg.env.width, 3)
+        bad = [w.shape for w in walks if w.shape[1:] != shape]
+        if bad:
+            raise ValueError(f"the recorded walks have views of shape {bad[0][1:]}, the config {shape}")
     rng = np.random.default_rng(seed + 2)  # the order of the batches; pairs are drawn from seed + 1
     net = ReachabilityNet(r.g_width, r.f_hidden)
     start, opt_state, history = 0, None, []
@@ -61,11 +70,11 @@ def train_job(house, cfg: Config, out: str, seed: int = 0, resume: bool = False,
         atomic_write_text(os.path.join(out, "history.json"), json.dumps(history, indent=1))
 
     with progress_bar(desc="train R", disable=quiet) as bar:
-        fit_rnet(net, [w.obs for w in walks], r, rng, progress=bar, start_epoch=start, opt_state=opt_state,
+        fit_rnet(net, walks, r, rng, progress=bar, start_epoch=start, opt_state=opt_state,
                  on_epoch=on_epoch, pair_rng=np.random.default_rng(seed + 1))
     if not os.path.exists(os.path.join(out, "rnet.pt")):
         atomic_save(net.state_dict(), os.path.join(out, "rnet.pt"))
-    return {"out": out, "frames": int(sum(len(w.obs) for w in walks)), "sampler": r.sampler, "history": history}
+    return {"out": out, "frames": int(sum(len(w) for w in walks)), "sampler": r.sampler, "history": history}
 
 
 def load_rnet(folder: str) -> tuple[ReachabilityNet, Config]:

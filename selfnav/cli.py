@@ -51,9 +51,28 @@ def cmd_rnet_train(a) -> int:
 
     torch.set_num_threads(a.threads)
     cfg = _config(a)
-    res = train_job(a.house, cfg, a.out, seed=a.seed, resume=a.resume)
+    walks, read = None, None
+    if a.from_mcap:
+        from selfnav.dashboards.mcap_record import walks_from_recordings
+
+        problems: list[str] = []
+        for path in a.from_mcap:
+            if not os.path.exists(path):
+                raise SystemExit(f"selfnav rnet train: --from-mcap {path}: no such file")
+        walks, read = walks_from_recordings(a.from_mcap, problems)
+        for p in problems:
+            print(f"selfnav rnet train: {p}; training on what came before", file=sys.stderr)
+        if not walks:
+            raise SystemExit(f"selfnav rnet train: no complete random walk in {', '.join(a.from_mcap)} (record stage "
+                             "1 of a run with `selfnav record`)")
+        read = {**read, "problems": problems}
+    try:
+        res = train_job(a.house, cfg, a.out, seed=a.seed, resume=a.resume, walks=walks)
+    except ValueError as e:
+        raise SystemExit(f"selfnav rnet train: {e}")
     last = res["history"][-1] if res["history"] else {}
-    print(json.dumps({"out": res["out"], "frames": res["frames"], "sampler": res["sampler"], "last_epoch": last}))
+    print(json.dumps({"out": res["out"], "frames": res["frames"], "sampler": res["sampler"], "last_epoch": last,
+                      **({"from_mcap": read} if read else {})}))
     return 0
 
 
@@ -414,12 +433,15 @@ def cmd_record(a) -> int:
 def cmd_replay(a) -> int:
     from selfnav.dashboards.mcap_record import summarize
 
-    try:
-        res = summarize(a.file)
-    except Exception as e:
-        raise SystemExit(f"{a.file}: not a valid selfnav recording: {e}")
-    print(json.dumps(res, indent=1) if a.json else f"{res['messages']} messages: {res['by_type']}")
-    return 0
+    if not os.path.exists(a.file):
+        raise SystemExit(f"selfnav replay: {a.file}: no such file")
+    problems: list[str] = []
+    res = summarize(a.file, problems)
+    print(json.dumps({**res, "problems": problems}, indent=1) if a.json else
+          f"{res['messages']} messages: {res['by_type']}")
+    for p in problems:
+        print(f"selfnav replay: {p}", file=sys.stderr)
+    return 2 if problems else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -447,6 +469,9 @@ def build_parser() -> argparse.ArgumentParser:
     rt.add_argument("--seed", type=int, default=0)
     rt.add_argument("--resume", action="store_true", help="continue from the folder's last epoch checkpoint")
     rt.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
+    rt.add_argument("--from-mcap", nargs="+", default=None, metavar="FILE",
+                    help="train on the random walks recorded in these wire recordings (`selfnav record` during stage "
+                    "1) instead of walking the house; a truncated file gives what came before it")
     rt.set_defaults(fn=cmd_rnet_train)
     rv = rnet.add_parser("eval", help="accuracy and ROC AUC of R on fresh random walks (temporal and geodesic labels)")
     rv.add_argument("run", help="a folder written by `selfnav rnet train`, or a `selfnav train` run past stage 1")
