@@ -31,12 +31,14 @@ class EvalRecorder:
         log_house(self.rec, env.unwrapped.geometry)
         return self
 
-    def episode(self, k: int, state) -> None:
+    def episode(self, k: int, env) -> None:
+        state = env.state
         self.path = [(state.x, state.y)]
         self.rec.set_time("eval_step", sequence=self.tick)
         self.rec.log("events", rr.TextLog(f"episode {k}: exploring from the entrance"))
 
-    def step(self, t: int, obs, state, goal: int | None) -> None:
+    def step(self, t: int, obs, env, goal: int | None, action: int | None = None) -> None:
+        state = env.state
         self.tick += 1
         self.rec.set_time("eval_step", sequence=self.tick)
         self.path.append((state.x, state.y))

@@ -34,11 +34,34 @@ def explore_episode(env, agent, steps: int, seed: int = 0) -> tuple[float, list]
     return cov.m2, path
 
 
+class Observers:
+    """Several observers of navigation_eval as one (each bound with (env, eval_set) first, as evaluate does)."""
+
+    def __init__(self, *observers):
+        self.observers = [o for o in observers if o is not None]
+
+    def __call__(self, env, eval_set) -> "Observers":
+        self.observers = [o(env, eval_set) for o in self.observers]
+        return self
+
+    def episode(self, k, env):
+        for o in self.observers:
+            o.episode(k, env)
+
+    def step(self, t, obs, env, goal, action=None):
+        for o in self.observers:
+            o.step(t, obs, env, goal, action)
+
+    def goal_done(self, record, goal_state):
+        for o in self.observers:
+            o.goal_done(record, goal_state)
+
+
 def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps: int, seed: int = 0,
                     progress=None, observer=None) -> dict:
     """The protocol above over every goal of `evalset`. observer (optional, e.g. a Rerun recording) is told of
-    every episode start `episode(k, state)`, every step `step(t, obs, state, goal_index)` (goal_index None while
-    exploring) and every finished goal `goal_done(record, goal_state)`."""
+    every episode start `episode(k, env)`, every step `step(t, obs, env, goal_index, action)` (goal_index None while
+    exploring; env the unwrapped env, for ground truth) and every finished goal `goal_done(record, goal_state)`."""
     base = env.unwrapped
     geo = base.geometry
     records = []
@@ -48,13 +71,14 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
         obs, _ = env.reset(seed=seed + episode)
         agent.reset()
         if observer is not None:
-            observer.episode(episode, base.state)
+            observer.episode(episode, base)
         t = 0
         for _ in range(explore_steps):
-            obs, *_ = env.step(agent.act(obs, t))
+            action = agent.act(obs, t)
+            obs, *_ = env.step(action)
             t += 1
             if observer is not None:
-                observer.step(t, obs, base.state, None)
+                observer.step(t, obs, base, None, action)
         steps_left = nav_steps
         while steps_left > 0 and g < len(evalset):
             goal, view = evalset.states[g], evalset.views[g]
@@ -65,14 +89,15 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
             reached = start_d <= SUCCESS_RADIUS
             while not reached and steps_left > 0:
                 x0, y0 = base.state.x, base.state.y
-                obs, *_ = env.step(agent.act(obs, t, view))
+                action = agent.act(obs, t, view)
+                obs, *_ = env.step(action)
                 t += 1
                 used += 1
                 steps_left -= 1
                 walked += math.hypot(base.state.x - x0, base.state.y - y0)
                 reached = dist() <= SUCCESS_RADIUS
                 if observer is not None:
-                    observer.step(t, obs, base.state, g)
+                    observer.step(t, obs, base, g, action)
             records.append({"goal": g, "episode": episode, "success": bool(reached), "shortest_m": start_d,
                             "walked_m": walked, "steps": used, "from_entrance_m": float(evalset.start_distance[g])})
             if observer is not None:

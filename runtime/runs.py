@@ -104,6 +104,14 @@ def _live(target, run, role):
     return LiveView(target, run, role)
 
 
+def _episode_recorder(folder: str | None, cfg: Config):
+    if not folder:
+        return None
+    from selfnav.dashboards.foxglove_record import ActorRecorder
+
+    return ActorRecorder(folder, cfg.to_dict())
+
+
 def _with_events(core, log, live):
     """The learner's metrics rows, log lines (actors joining and leaving, stage changes, rejected messages) and
     checkpoints go to the live view too; returns the log to use from here on."""
@@ -133,11 +141,13 @@ def _learner_core(cfg, out, run, seed, resume, log, init=None, device="cpu"):
 
 def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, resume: bool = False,
               run: str = "debug", progress: bool = True, quiet: bool = False, stop_when=None, inject=None,
-              init=None, record: str | None = None, rerun: str | None = None, device="cpu", actor_device="cpu"):
+              init=None, record: str | None = None, rerun: str | None = None, device="cpu", actor_device="cpu",
+              record_episodes: str | None = None):
     """Every component in this process, wired through the in-process transport. stop_when(core) -> bool ends the
     run early (checkpointed, as a Ctrl-C would); inject(transport) may publish extra messages once (tests);
     record: an MCAP file that receives all the wire traffic; rerun: a live Rerun target (dashboards.live);
-    device, actor_device: where the learner trains and the actors infer (torch devices)."""
+    device, actor_device: where the learner trains and the actors infer (torch devices); record_episodes: a folder
+    where the first actor writes every 10th episode as a Foxglove MCAP file (dashboards.foxglove_record)."""
 
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out, quiet)
@@ -150,7 +160,9 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
     learner = LearnerWorker(InProcTransport(bus), core, log=log, progress=bar)
     actors = [ActorWorker(InProcTransport(bus), ActorCore(cfg, house, run, f"a{i}", seed=seed + 1 + i,
                                                                 device=actor_device),
-                          threaded_send=False, log=log, live=live if i == 0 else None) for i in range(n_actors)]
+                          threaded_send=False, log=log, live=live if i == 0 else None,
+                          record=_episode_recorder(record_episodes, cfg) if i == 0 else None)
+              for i in range(n_actors)]
     recorder = None
     if record:
         recorder = WireRecorder(record)
@@ -179,6 +191,8 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
             live.close()
     for a in actors:
         a.tick()  # they receive the stop
+        if a.record is not None:
+            a.record.close()
     core.save_checkpoint(tag="final")
     log(f"done: {core.counters['env_steps']} env steps")
     return core
@@ -220,7 +234,8 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
 
 
 def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: int = 0,
-              settings: ZenohSettings | None = None, rerun: str | None = None, device="cpu"):
+              settings: ZenohSettings | None = None, rerun: str | None = None, device="cpu",
+              record_episodes: str | None = None):
     import torch
 
     torch.set_num_threads(1)
@@ -229,7 +244,7 @@ def run_actor(cfg: Config, house, run: str, actor_id: str, connect: str, seed: i
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     worker = ActorWorker(transport, ActorCore(cfg, house, run, actor_id, seed=seed, device=device),
-                         live=_live(rerun, run, actor_id))
+                         live=_live(rerun, run, actor_id), record=_episode_recorder(record_episodes, cfg))
     try:
         worker.run(stop)
     except KeyboardInterrupt:
@@ -313,7 +328,8 @@ def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout:
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
            rerun: str | None = None, seed: int = 0, auth: str | None = None,
-           zenoh_config: str | None = None, device: str = "auto", actor_device: str = "cpu") -> int:
+           zenoh_config: str | None = None, device: str = "auto", actor_device: str = "cpu",
+           record_episodes: str | None = None) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
@@ -354,7 +370,8 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
         actors = ActorPool(lambda i, seed_i, live: subprocess.Popen(
             py + ["actor", *cfg_args, "--run", run, "--id", f"a{i}", "--connect", endpoint, "--seed", str(seed_i),
                   "--device", actor_device, *live], stdout=subprocess.DEVNULL), seed, max_restarts, log,
-            live=lambda i: ["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else [])
+            live=lambda i: (["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else [])
+            + (["--record", record_episodes] if record_episodes and i == 0 else []))
         if learner.poll() is None:
             for i in range(n_actors):
                 actors.start(i)

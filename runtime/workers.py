@@ -132,8 +132,8 @@ class ActorWorker:
     """Subscribes to weights and control; publishes walk/traj chunks, heartbeats; holds a liveliness token."""
 
     def __init__(self, transport, core, threaded_send: bool = True, log=_stderr, heartbeat_s: float = 2.0,
-                 live=None, clock=time.monotonic):
-        self.t, self.core, self.log, self.live = transport, core, log, live
+                 live=None, clock=time.monotonic, record=None):
+        self.t, self.core, self.log, self.live, self.record = transport, core, log, live, record
         self.clock = clock  # the learner timeout's (a test may step it by hand)
         self.drops = RateLimitedLog(log)
         self.inbox = _Inbox(self.drops)
@@ -183,6 +183,8 @@ class ActorWorker:
             self.sender.send(key, encode(m))
         if self.live is not None and msgs and self.core.stage != "rnet":
             self.live.actor_map(self.core.map_view(0), self.core.steps_done)
+        if self.record is not None and msgs:
+            self.record(self.core, msgs)
         self._heartbeat()
         return len(msgs)
 
@@ -207,6 +209,8 @@ class ActorWorker:
 
     def close(self):
         self.sender.close()
+        if self.record is not None and hasattr(self.record, "close"):
+            self.record.close()
 
 
 class LearnerWorker:

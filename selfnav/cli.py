@@ -216,13 +216,14 @@ def _train(a, cfg, torch, launch, run_debug) -> int:
         torch.set_num_threads(a.threads)
         device, actor_device = _devices(a)
         run_debug(cfg, a.house, a.out, n_actors=a.actors, seed=a.seed, resume=a.resume,
-                  progress=not a.no_progress, init=_init(a), rerun=a.rerun, device=device, actor_device=actor_device)
+                  progress=not a.no_progress, init=_init(a), rerun=a.rerun, device=device, actor_device=actor_device,
+                  record_episodes=a.record)
         rc = 0
     else:
         rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
                     progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed,
                     max_restarts=a.max_restarts, auth=a.auth, zenoh_config=a.zenoh_config, device=a.device,
-                    actor_device=a.actor_device)
+                    actor_device=a.actor_device, record_episodes=a.record)
     return rc
 
 
@@ -262,7 +263,8 @@ def cmd_actor(a) -> int:
     seed = actor_seed_arg(a.seed)
     print(f"actor {ident}: seed {seed}", file=sys.stderr)
     run_actor(_config(a), a.house, a.run, ident, a.connect, seed=seed,
-              settings=_zenoh(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun, device=_devices(a)[0])
+              settings=_zenoh(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun, device=_devices(a)[0],
+              record_episodes=a.record)
     return 0
 
 
@@ -340,17 +342,24 @@ def cmd_eval(a) -> int:
     from selfnav.evaluation.run_eval import eval_run
 
     torch.set_num_threads(a.threads)
-    recorder = None
+    recorders = []
     if a.rerun:
         from selfnav.dashboards.eval_view import EvalRecorder
 
-        recorder = EvalRecorder(a.rerun, os.path.basename(os.path.abspath(a.run)))
+        recorders.append(EvalRecorder(a.rerun, os.path.basename(os.path.abspath(a.run))))
+    if a.record:
+        from selfnav.dashboards.foxglove_record import FoxgloveEval
+        from selfnav.evaluation.run_eval import agent_cfg
+
+        recorders.append(FoxgloveEval(a.record, agent_cfg(a.run).to_dict()))
+    from selfnav.evaluation.episodes import Observers
+
     try:
         res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random,
-                       quiet=a.json, observer=recorder)
+                       quiet=a.json, observer=Observers(*recorders) if recorders else None)
     finally:
-        if recorder is not None:
-            recorder.close()
+        for r in recorders:
+            r.close()
     if a.json:
         print(json.dumps({k: v for k, v in res.items() if k != "goals"}, indent=1))
     else:
@@ -502,6 +511,9 @@ def build_parser() -> argparse.ArgumentParser:
     _auth_arg(tr, train=True)
     _init_args(tr)
     _rerun_arg(tr)
+    tr.add_argument("--record", default=None, metavar="DIR",
+                    help="the first actor writes every 10th episode into DIR as an MCAP file in Foxglove's schemas "
+                    "(camera, pose, SMB and graph, actions, rewards by source, goals)")
     tr.add_argument("--dashboard", action="store_true",
                     help="start a local Rerun web viewer on 127.0.0.1, print its address and stream the run to it "
                     "(kept open after the run until Ctrl-C when run from a terminal)")
@@ -534,6 +546,8 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument("--seed", default="1", help="an integer (default 1), or 'auto': a fresh seed from the OS, "
                     "logged (for replicas started alike)")
     _device_arg(ac, "cpu", "this actor's batched inference (g, R and the policies)")
+    ac.add_argument("--record", default=None, metavar="DIR",
+                    help="write every 10th episode into DIR as an MCAP file in Foxglove's schemas")
     _auth_arg(ac)
     ac.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
                     help="peer (default: straight to the learner) or client (through a router)")
@@ -555,6 +569,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--json", action="store_true")
     ev.add_argument("--rerun", default=None, metavar="TARGET",
                     help="record every goal (views, goal view, path, result) to FILE.rrd or a rerun+http:// viewer")
+    ev.add_argument("--record", default=None, metavar="DIR",
+                    help="write each navigation episode as an MCAP file in Foxglove's schemas into DIR "
+                    "(camera, pose, goal images, actions; Foxglove and Rerun open them)")
     ev.set_defaults(fn=cmd_eval)
 
     gr = sub.add_parser("graph", help="how well a run's memory graph measures distance (the dense reward's "
