@@ -14,6 +14,7 @@ Entity paths (the same live and in recordings):
 
 from __future__ import annotations
 
+import rerun as rr
 import rerun.blueprint as rrb
 
 APP_ID = "selfnav"
@@ -52,6 +53,20 @@ def blueprint() -> rrb.Blueprint:
                                                                                        origin="/events"),
                          row_shares=[3, 1])
     return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[1, 1]), collapse_panels=True)
+
+
+def open_stream(target: str, recording_id: str) -> rr.RecordingStream:
+    """A recording that streams to `target` (a rerun+http:// viewer URL) or saves to it (a .rrd path), with the
+    layout sent first. Raises ValueError for anything else."""
+    rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
+    if target.endswith(".rrd"):
+        rec.save(target)
+    elif target.startswith("rerun"):
+        rec.connect_grpc(target)
+    else:
+        raise ValueError(f"--rerun {target!r}: give a rerun+http:// URL or a .rrd path")
+    rec.send_blueprint(blueprint())
+    return rec
 
 
 def save_blueprint(path: str) -> str:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import rerun as rr
 
-from selfnav.dashboards.blueprint import APP_ID, blueprint
+from selfnav.dashboards.blueprint import open_stream
 from selfnav.dashboards.rerun_view import log_house
 
 
@@ -14,14 +14,7 @@ class EvalRecorder:
     """An observer of evaluation.episodes.navigation_eval that logs to a Rerun recording."""
 
     def __init__(self, target: str, name: str):
-        self.rec = rr.RecordingStream(APP_ID, recording_id=f"eval-{name}")
-        if target.endswith(".rrd"):
-            self.rec.save(target)
-        elif target.startswith("rerun"):
-            self.rec.connect_grpc(target)
-        else:
-            raise ValueError(f"--rerun {target!r}: give a .rrd path or a rerun+http:// URL")
-        self.rec.send_blueprint(blueprint())
+        self.rec = open_stream(target, f"eval-{name}")
         self.tick, self.path, self.goals_done = 0, [], 0
         self.env = self.eval_set = None
 

@@ -14,20 +14,13 @@ import numpy as np
 import rerun as rr
 
 from selfnav.actors.core import MapView
-from selfnav.dashboards.blueprint import APP_ID, blueprint
+from selfnav.dashboards.blueprint import open_stream
 from selfnav.dashboards.rerun_view import log_house, log_row
 
 
 class LiveView:
     def __init__(self, target: str, run: str, role: str):
-        self.rec = rr.RecordingStream(APP_ID, recording_id=run)
-        if target.endswith(".rrd"):
-            self.rec.save(target)
-        elif target.startswith("rerun"):
-            self.rec.connect_grpc(target)
-        else:
-            raise ValueError(f"--rerun {target!r}: give a rerun+http:// URL or a .rrd path")
-        self.rec.send_blueprint(blueprint())
+        self.rec = open_stream(target, run)
         self.role = role
         self._house_logged = False
 

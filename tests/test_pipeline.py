@@ -222,7 +222,7 @@ def test_mcap_records_the_wire_and_replays(tmp_path):
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(open(path, "rb").read()[:200])
     proc = subprocess.run([sys.executable, "-m", "selfnav", "replay", str(bad)], capture_output=True, text=True)
-    assert proc.returncode != 0 and "not a valid selfnav recording" in proc.stderr
+    assert proc.returncode == 2 and f"selfnav replay: {bad}: unreadable after 0 messages" in proc.stderr
 
 
 def _children_with(text):
