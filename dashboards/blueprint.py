@@ -38,8 +38,8 @@ def blueprint() -> rrb.Blueprint:
     system = rrb.Vertical(
         _series("steps/s", "/training/explore/charts/SPS", "/training/navigate/charts/SPS",
                 "/training/explore/actors/**", "/training/navigate/actors/**"),
-        _series("policy lag: stale steps per batch", "/training/explore/stale_steps",
-                "/training/navigate/stale_steps"),
+        _series("policy lag (versions behind, mean per batch) and stale steps", "/training/explore/policy_lag",
+                "/training/navigate/policy_lag", "/training/explore/stale_steps", "/training/navigate/stale_steps"),
         _series("rejected, dropped, evicted messages", "/training/explore/rejected/**",
                 "/training/navigate/rejected/**", "/training/explore/dropped/**", "/training/navigate/dropped/**"),
         name="system")

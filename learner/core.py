@@ -232,6 +232,7 @@ class LearnerCore:
         E = self.cfg.ppo.episodes_per_batch
         eps, self.episodes = self.episodes[:E], self.episodes[E:]
         batch, stale = self.make_batch(eps, self.versions[name])
+        lag = float(np.mean(np.concatenate([self.versions[name] - np.asarray(e["version"]) for e in eps])))
         batch = {k: v.to(self.device) for k, v in batch.items()}
         self.counters["stale_steps"] += stale
         if not bool(batch["valid"].any()):  # every step too old: no update, no new version
@@ -263,7 +264,7 @@ class LearnerCore:
         dt = max(now - self._t_update, 1e-6)
         row = {"stage": name, "update": self.counters[f"updates_{name}"], "version": self.versions[name],
                "env_steps": steps, "charts/SPS": (steps - self._steps_at_update) / dt,
-               "stale_steps": stale, "time/update_s": update_s, "batch_steps": int(batch["valid"].sum()),
+               "stale_steps": stale, "policy_lag": lag, "time/update_s": update_s, "batch_steps": int(batch["valid"].sum()),
                "actors/alive": self.actors_alive, **stats}
         row.update({f"actors/{who}/steps_per_s": n / dt for who, n in sorted(self.steps_by_actor.items())})
         self.steps_by_actor.clear()

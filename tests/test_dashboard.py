@@ -48,6 +48,7 @@ def test_the_live_stream_holds_what_the_layout_shows(live_run):
               "/training/rnet/rnet/train_accuracy", "/training/explore/reward/curiosity",
               "/training/explore/episode/coverage_m2", "/training/explore/episode/memory_size",
               "/training/explore/losses/approx_kl", "/training/explore/charts/SPS", "/training/explore/stale_steps",
+              "/training/explore/policy_lag",
               "/training/explore/actors/a0/steps_per_s", "/training/explore/actors/a1/steps_per_s",
               "/training/navigate/reward/sparse_nav", "/training/navigate/reward/dense_nav",
               "/training/navigate/episode/goals_reached"):
