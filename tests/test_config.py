@@ -28,3 +28,31 @@ def test_invalid_config_lists_every_problem():
         Config.from_dict(d)
     with pytest.raises(ValueError, match="unknown preset"):
         preset("huge")
+
+
+def test_overrides_from_the_environment_come_before_set(monkeypatch):
+    """SELFNAV_SET (compose's SET) holds space-separated items applied before --set: a --set of the same field wins."""
+    import argparse
+
+    from selfnav.cli import _cfg_args, _config
+
+    p = argparse.ArgumentParser()
+    _cfg_args(p)
+    monkeypatch.setenv("SELFNAV_SET", "stages.explore_updates=7 runtime.checkpoint_every=3")
+    cfg = _config(p.parse_args(["--preset", "tiny", "--set", "stages.explore_updates=9"]))
+    assert cfg.stages.explore_updates == 9 and cfg.runtime.checkpoint_every == 3
+    monkeypatch.setenv("SELFNAV_SET", " ")  # compose's blank default
+    assert _config(p.parse_args(["--preset", "tiny"])) == preset("tiny")
+    monkeypatch.setenv("SELFNAV_SET", "stages.nonsense=1")
+    with pytest.raises(SystemExit, match="invalid configuration: 'stages.nonsense=1': expected SECTION.FIELD=VALUE"):
+        _config(p.parse_args(["--preset", "tiny"]))
+
+
+def test_actor_seed_auto_draws_a_fresh_seed_and_a_bad_one_is_named():
+    from selfnav.cli import actor_seed_arg
+
+    assert actor_seed_arg("17") == 17
+    seeds = {actor_seed_arg("auto") for _ in range(20)}
+    assert len(seeds) > 15 and all(0 <= s < 2**31 for s in seeds)
+    with pytest.raises(SystemExit, match="--seed must be an integer or 'auto', got 'x1'"):
+        actor_seed_arg("x1")
