@@ -18,6 +18,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
 import platform
 from importlib.metadata import PackageNotFoundError, version
 
@@ -177,8 +178,6 @@ class FoxgloveEval:
     place, and the results in /log."""
 
     def __init__(self, folder: str, config: dict | None = None):
-        import os
-
         self.folder, self.config, self.rec, self.files = folder, config, None, []
         os.makedirs(folder, exist_ok=True)
 
@@ -187,8 +186,6 @@ class FoxgloveEval:
         return self
 
     def episode(self, k: int, env) -> None:
-        import os
-
         self.close()
         path = os.path.join(self.folder, f"eval_episode_{k:03d}.mcap")
         self.rec = EpisodeRecorder(path, env.geometry, self.config, episode=k)
@@ -219,8 +216,6 @@ class ActorRecorder:
     its map at each chunk's end (SMB entries, graph edges, the goal's place)."""
 
     def __init__(self, folder: str, config: dict | None = None, every: int = 10):
-        import os
-
         os.makedirs(folder, exist_ok=True)
         self.folder, self.config, self.every = folder, config, max(1, every)
         self.open: dict[int, EpisodeRecorder] = {}
@@ -228,8 +223,6 @@ class ActorRecorder:
         self.stages_seen: set[str] = set()
 
     def __call__(self, core, msgs) -> None:
-        import os
-
         for m in msgs:
             if m.type != "traj":
                 continue
