@@ -181,10 +181,6 @@ def _init_args(p):
 
 
 def cmd_train(a) -> int:
-    import torch
-
-    from selfnav.runtime.runs import launch, run_debug
-
     cfg = _config(a)
     viewer = None
     if a.dashboard:
@@ -194,7 +190,7 @@ def cmd_train(a) -> int:
         a.rerun = viewer.grpc_url
         print(f"dashboard: open {viewer.web_url}", flush=True)
     try:
-        rc = _train(a, cfg, torch, launch, run_debug)
+        rc = _train(a, cfg)
         _print_summary(a, rc)
         if viewer is not None:
             print(f"dashboard: still served at {viewer.web_url}; Ctrl-C closes it", flush=True)
@@ -211,7 +207,12 @@ def cmd_train(a) -> int:
     return rc
 
 
-def _train(a, cfg, torch, launch, run_debug) -> int:
+def _train(a, cfg) -> int:
+    """The run itself, in one process (debug) or as learner and actor processes; the learner's exit code."""
+    import torch
+
+    from selfnav.runtime.runs import launch, run_debug
+
     if a.mode == "debug":
         torch.set_num_threads(a.threads)
         device, actor_device = _devices(a)
