@@ -17,6 +17,7 @@ class EvalRecorder:
         self.rec = open_stream(target, f"eval-{name}")
         self.tick, self.path, self.goals_done = 0, [], 0
         self.env = self.eval_set = None
+        self._goal = None  # the goal whose view and place were logged last
 
     def __call__(self, env, eval_set) -> "EvalRecorder":
         """Bind to the evaluation's env and eval set (the shape `evaluate(observer=...)` expects)."""
@@ -44,8 +45,6 @@ class EvalRecorder:
             self.rec.log("agent/goal", rr.Image(self.eval_set.views[goal]))
             self.rec.log("map/goal", rr.Points2D([(g.x, g.y)], radii=0.25, colors=[200, 40, 200]))
             self.path = [(state.x, state.y)]
-
-    _goal = None
 
     def goal_done(self, record: dict, goal_state) -> None:
         k, ok = record["goal"], record["success"]

@@ -23,6 +23,7 @@ class LiveView:
         self.rec = open_stream(target, run)
         self.role = role
         self._house_logged = False
+        self._goal_cleared = True  # map/goal holds nothing (no goal logged, or cleared since)
 
     def metrics(self, row: dict):
         log_row(self.rec, row)
@@ -53,8 +54,6 @@ class LiveView:
         elif not self._goal_cleared:
             self.rec.log("map/goal", rr.Clear(recursive=False))
         self._goal_cleared = view.goal_xy is None
-
-    _goal_cleared = True
 
     def close(self):
         self.rec.flush()

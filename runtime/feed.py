@@ -48,8 +48,9 @@ def actor_rate(cfg: Config, house, stage: str, models: dict | None = None, windo
     first env's map after every chunk, as an actor started with --rerun does."""
     actor = ActorCore(cfg, house, "feed", "a0", seed=seed)
     versions = {name: 0 for name in MODEL_NAMES}
+    models = models or build_models(cfg)
     for name in MODEL_NAMES:
-        src = (models or {}).get(name) or build_models(cfg)[name]
+        src = models[name]
         actor.apply(Message("weights", {"run": "feed", "model": name, "version": 0, "checksum": ""}, to_arrays(src)))
     actor.apply(Message("control", {"run": "feed", "stage": stage, "command": "run", "seq": 1, "versions": versions}))
 

@@ -191,8 +191,7 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
             live.close()
     for a in actors:
         a.tick()  # they receive the stop
-        if a.record is not None:
-            a.record.close()
+        a.close()  # (finishes its episode recordings)
     core.save_checkpoint(tag="final")
     log(f"done: {core.counters['env_steps']} env steps")
     return core
