@@ -19,7 +19,7 @@ import torch
 from selfnav.agent.config import Config
 from selfnav.agent.models import build_models, to_arrays
 from selfnav.learner.ppo import make_optimizer, ppo_update
-from selfnav.learner.rnet import fit_rnet
+from selfnav.learner.rnet import TrainingStopped, fit_rnet
 from selfnav.protocol.codec import Message, weights_checksum
 from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
 from selfnav.storage.atomic import atomic_save, remove_stale_tmp, trim_jsonl
@@ -59,6 +59,8 @@ class LearnerCore:
             self.opt[name] = make_optimizer(self.models[name].parameters(), cfg.ppo)
         self.stage = "rnet"
         self.paused = False
+        self.should_stop = lambda: False
+        """Asked between R's SGD steps (stage 1 takes minutes); the learner process sets it to its stop event."""
         self.versions = {"rnet": -1, "explore": -1, "navigate": -1}
         self.counters = defaultdict(int)
         self.walk_parts: dict[tuple, list] = {}
@@ -204,7 +206,8 @@ class LearnerCore:
             if not self.paused:
                 self.paused = True
                 return [self.control()]  # actors stop walking while R trains
-            self._train_rnet()
+            if not self._train_rnet():
+                return []
             self.paused = False
             self.versions["explore"] = 0
             self._set_stage("explore")
@@ -215,17 +218,30 @@ class LearnerCore:
             return self._ppo_step()
         return []
 
-    def _train_rnet(self):
+    def _train_rnet(self) -> bool:
+        """Stage 1's training on the walks received; False if should_stop() cut it short. R is then put back as it
+        was before (a checkpoint holds stage rnet with an untrained R, as if the learner had stopped while its actors
+        walked): walks are not checkpointed, so a resumed run walks again."""
         r = self.cfg.rnet
         self.log(f"stage rnet: training R on {sum(len(w) for w in self.walks)} frames of {len(self.walks)} walks "
                  f"({r.sampler} sampler)")
-        hist = fit_rnet(self.models["rnet"], self.walks, r, self.rng)
+        net = self.models["rnet"]
+        before = copy.deepcopy(net.state_dict())
+        try:
+            hist = fit_rnet(net, self.walks, r, self.rng, should_stop=self.should_stop)
+        except TrainingStopped as e:
+            net.load_state_dict(before)
+            net.eval()
+            self.log(f"stage rnet: R's training {e}; R is left untrained (walks are not checkpointed: a resumed run "
+                     f"walks again)")
+            return False
         self.models["rnet"].eval()
         self.versions["rnet"] = 0
         self.walks = []
         row = {"stage": "rnet", "update": 0, "env_steps": self.counters["env_steps"], **{f"rnet/{k}": v for k, v in
                                                                                           hist[-1].items()}}
         self._record(row)
+        return True
 
     def _ppo_step(self) -> list[Message]:
         name = self.stage

@@ -12,6 +12,16 @@ from selfnav.agent.device import model_device
 from selfnav.agent.nets import ReachabilityNet
 
 
+class TrainingStopped(Exception):
+    """R's training stopped between two SGD steps because its should_stop() said so (a SIGTERM to the learner);
+    the weights are as that step left them."""
+
+
+def _check_stop(should_stop, epoch: int) -> None:
+    if should_stop is not None and should_stop():
+        raise TrainingStopped(f"stopped in epoch {epoch + 1}")
+
+
 def sample_pairs(walk_len: int, n: int, k: int, gamma: int, rng: np.random.Generator) -> np.ndarray:
     """n balanced pairs from one walk of `walk_len` frames: rows (i, j, y) with y = 1 when |i - j| <= k and y = 0
     when |i - j| >= gamma * k; the order within each pair is random. Positives exclude i == j."""
@@ -124,11 +134,12 @@ def group_steps(cfg, walk_lens: list[int]) -> tuple[int, int]:
 
 def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: np.random.Generator,
                       progress=None, start_epoch: int = 0, opt_state: dict | None = None,
-                      on_epoch=None) -> list[dict]:
+                      on_epoch=None, should_stop=None) -> list[dict]:
     """Stage 1 with in-batch pairs (cfg.sampler == "groups"): each SGD step embeds cfg.batch frames (groups of
     cfg.group_size within k steps of an anchor) once with g and scores every labelled pair among them with f. The
     labels are the paper's; one g pass yields many pairs, so a CPU budget sees far more pairs. An epoch is as many
-    frames as the walks hold. Returns per-epoch stats (loss, balanced train accuracy)."""
+    frames as the walks hold. Returns per-epoch stats (loss, balanced train accuracy). Raises TrainingStopped
+    before a step when should_stop() is true."""
     opt = torch.optim.SGD(net.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
     if opt_state is not None:
         opt.load_state_dict(opt_state)
@@ -142,6 +153,7 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
         net.train()
         tot, hits, n = 0.0, np.zeros(2), np.zeros(2)
         for _ in range(steps):
+            _check_stop(should_stop, epoch)
             walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng, cfg.walks_per_batch)
             lab_all = pair_labels(walk, t, cfg.k, cfg.gamma)
             i, j = np.nonzero(lab_all >= 0)  # f only on the labelled pairs
@@ -198,9 +210,10 @@ def bce_reachability_loss(logits: torch.Tensor, labels: torch.Tensor) -> torch.T
 
 def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg, rng: np.random.Generator,
                progress=None, start_epoch: int = 0, opt_state: dict | None = None,
-               on_epoch=None) -> list[dict]:
+               on_epoch=None, should_stop=None) -> list[dict]:
     """SGD as the paper (lr, momentum, weight decay from cfg) for cfg.epochs epochs over `pairs` indexing `frames`.
-    on_epoch(epoch, net, opt, stats) is called after each epoch (checkpoints). Returns per-epoch stats."""
+    on_epoch(epoch, net, opt, stats) is called after each epoch (checkpoints). Returns per-epoch stats. Raises
+    TrainingStopped before a step when should_stop() is true."""
     opt = torch.optim.SGD(net.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
     if opt_state is not None:
         opt.load_state_dict(opt_state)
@@ -215,6 +228,7 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
             idx = pairs[order[b:b + cfg.batch]]
             if len(idx) < 2:
                 continue
+            _check_stop(should_stop, epoch)
             xi, xj = frames_t[idx[:, 0]].to(dev), frames_t[idx[:, 1]].to(dev)
             y = torch.from_numpy(idx[:, 2]).to(dev)
             logits = net(xi, xj)
@@ -237,22 +251,23 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
 
 def fit_rnet(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: np.random.Generator, progress=None,
              start_epoch: int = 0, opt_state: dict | None = None, on_epoch=None,
-             pair_rng: np.random.Generator | None = None) -> list[dict]:
+             pair_rng: np.random.Generator | None = None, should_stop=None) -> list[dict]:
     """Stage 1 on the frames of `walks` with cfg.sampler ("pairs": the paper's balanced pairs, drawn with pair_rng
     (default rng) so that a resumed run keeps its pairs; "groups": in-batch pairs). Sets progress.total (a tqdm) to
-    the work left, in pairs or in frames. Returns per-epoch stats."""
+    the work left, in pairs or in frames. Returns per-epoch stats. should_stop (a callable) is asked before every
+    SGD step; when it says True, TrainingStopped is raised."""
     left = max(0, cfg.epochs - start_epoch)
     if cfg.sampler == "groups":
         if progress is not None:
             groups, steps = group_steps(cfg, [len(w) for w in walks])
             progress.reset(total=left * steps * groups * cfg.group_size)
             progress.unit = "frame"
-        return train_rnet_groups(net, walks, cfg, rng, progress, start_epoch, opt_state, on_epoch)
+        return train_rnet_groups(net, walks, cfg, rng, progress, start_epoch, opt_state, on_epoch, should_stop)
     frames, pairs = stack_walk_pairs(walks, cfg.pairs_per_walk, cfg.k, cfg.gamma, pair_rng or rng)
     if progress is not None:
         progress.reset(total=left * len(pairs))
         progress.unit = "pair"
-    return train_rnet(net, frames, pairs, cfg, rng, progress, start_epoch, opt_state, on_epoch)
+    return train_rnet(net, frames, pairs, cfg, rng, progress, start_epoch, opt_state, on_epoch, should_stop)
 
 
 @torch.no_grad()

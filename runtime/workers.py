@@ -291,6 +291,8 @@ class LearnerWorker:
             self.progress(self)
 
     def run(self, stop: threading.Event | None = None):
+        if stop is not None:  # R's minutes-long training stops for it too
+            self.core.should_stop = stop.is_set
         self.publish(self.core.current_weights() + [self.core.control()])
         while self.core.stage != "done" and not (stop and stop.is_set()) and not self.gave_up:
             self.poll(wait=0.05)

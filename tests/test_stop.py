@@ -1,0 +1,68 @@
+"""A learner asked to stop (SIGTERM sets its stop event) while stage 1 trains R stops between two SGD steps, not
+minutes later when the training ends (compose's 10 s stop grace would kill it first)."""
+
+import threading
+
+import numpy as np
+import pytest
+import torch
+
+from selfnav.agent.config import preset
+from selfnav.learner.core import LearnerCore
+from selfnav.protocol.transport import InProcBus, InProcTransport
+from selfnav.runtime.workers import LearnerWorker
+
+
+def _core_with_walks(tmp_path, sampler, log):
+    cfg = preset("tiny")
+    cfg.rnet.sampler = sampler
+    core = LearnerCore(cfg, "r", str(tmp_path), log=log)
+    rng = np.random.default_rng(0)
+    e, r = cfg.env, cfg.rnet
+    core.walks = [rng.integers(0, 256, (r.walk_len, e.height, e.width, 3), dtype=np.uint8) for _ in range(r.n_walks)]
+    core.paused = True  # the actors were told to stop walking: the next step trains R
+    return core
+
+
+def _weights(core):
+    return {k: v.clone() for k, v in core.models["rnet"].state_dict().items()}
+
+
+@pytest.mark.parametrize("sampler", ["groups", "pairs"])
+def test_stage_one_stops_between_sgd_steps_and_leaves_r_untrained(tmp_path, sampler):
+    lines = []
+    core = _core_with_walks(tmp_path, sampler, lines.append)
+    before = _weights(core)
+    asked = []
+    core.should_stop = lambda: asked.append(1) or len(asked) > 3  # three SGD steps, then a stop
+    assert core.step() == []
+    assert len(asked) == 4  # asked before every step, and it stopped at the first "yes"
+    assert core.stage == "rnet" and core.versions["rnet"] == -1
+    after = core.models["rnet"].state_dict()
+    assert all(torch.equal(before[k], after[k]) for k in before)  # the three steps were undone
+    assert "R's training stopped in epoch 1" in lines[-1] and "walks again" in lines[-1]
+
+
+def test_without_a_stop_stage_one_trains_and_the_explore_stage_begins(tmp_path):
+    core = _core_with_walks(tmp_path, "groups", lambda s: None)
+    before = _weights(core)
+    msgs = core.step()
+    assert core.stage == "explore" and {m.type for m in msgs} == {"weights", "control"}
+    after = core.models["rnet"].state_dict()
+    assert not all(torch.equal(before[k], after[k]) for k in before)
+
+
+def test_the_learner_worker_returns_when_its_stop_event_is_set_during_r_training(tmp_path):
+    stop = threading.Event()
+    lines = []
+
+    def log(s):
+        lines.append(s)
+        if "training R on" in s:  # the stop arrives just as R's training starts
+            stop.set()
+
+    core = _core_with_walks(tmp_path, "groups", log)
+    worker = LearnerWorker(InProcTransport(InProcBus()), core, log=log)
+    worker.run(stop)  # returns: without the stop check it would first train every epoch and start exploring
+    assert core.stage == "rnet"
+    assert any("R's training stopped in epoch 1" in s for s in lines)
