@@ -168,14 +168,25 @@ class MemoryTransformer(nn.Module):
         return self.ln2(e + self.drop(self.mlp(e)))
 
 
-def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None) -> torch.Tensor:
+def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal_id=None) -> torch.Tensor:
     """c_t of eqs. 2 and 7: CNN(x_t), or [CNN(x_t), CNN(x*)] with a goal; with g features, each CNN output is
-    followed by its view's g: [CNN(x_t), g(x_t), CNN(x*), g(x*)]. obs, goal [E, T, H, W, 3] -> [E*T, C]."""
+    followed by its view's g: [CNN(x_t), g(x_t), CNN(x*), g(x*)]. obs [E, T, H, W, 3] -> [E*T, C].
+
+    goal is each step's goal view [E, T, H, W, 3], or, with goal_id [E, T], the episodes' distinct goal views
+    [E, G, H, W, 3] (goal_feat [E, G, D]) of which step t has goal_id[t]: the CNN then runs once per goal, not once
+    per step (the same c_t and gradients; a PPO batch holds a few goals per 300 steps)."""
+    E, T = obs.shape[:2]
     parts = [cnn(obs.flatten(0, 1))]
     if feat is not None:
         parts.append(feat.flatten(0, 1))
     if goal is not None:
-        parts.append(cnn(goal.flatten(0, 1)))
+        c_goal = cnn(goal.flatten(0, 1))
+        if goal_id is not None:
+            rows = torch.arange(E, device=goal_id.device)[:, None]
+            c_goal = c_goal.view(E, goal.shape[1], -1)[rows, goal_id].flatten(0, 1)  # [E, G, C] -> [E*T, C]
+            if goal_feat is not None:
+                goal_feat = goal_feat[rows, goal_id]
+        parts.append(c_goal)
         if goal_feat is not None:
             parts.append(goal_feat.flatten(0, 1))
     return torch.cat(parts, -1) if len(parts) > 1 else parts[0]
@@ -194,13 +205,14 @@ class SMBPolicy(nn.Module):
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
-    def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None):
+    def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None, goal_id=None):
         """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3];
-        with g_dim, feat [E, T, g_dim] = g(x_t) and goal_feat [E, T, g_dim] = g(x*). Returns logits [E, T, A] and
+        with g_dim, feat [E, T, g_dim] = g(x_t) and goal_feat [E, T, g_dim] = g(x*). With goal_id [E, T], goal and
+        goal_feat hold each episode's G goals instead ([E, G, ...]; see policy_input). Returns logits [E, T, A] and
         value [E, T]."""
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
-                         goal_feat if self.g_dim else None)
+                         goal_feat if self.g_dim else None, goal_id)
         c = self.c_in(c).view(E, T, -1)
         h = self.att(c, mem, mem_step, t)
         return self.pi(h), self.v(h).squeeze(-1)
@@ -217,10 +229,10 @@ class FeedForwardPolicy(nn.Module):
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
-    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None):
+    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None, goal_id=None):
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
-                         goal_feat if self.g_dim else None)
+                         goal_feat if self.g_dim else None, goal_id)
         h = self.body(c).view(E, T, -1)
         return self.pi(h), self.v(h).squeeze(-1)
 

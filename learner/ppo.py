@@ -76,15 +76,10 @@ def _select(batch: dict, idx: torch.Tensor) -> dict:
 
 
 def policy_forward(policy: nn.Module, mb: dict):
-    """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes."""
-    goal = goal_feat = None
-    if "goal_images" in mb:
-        E, T = mb["goal_id"].shape
-        rows = torch.arange(E, device=mb["goal_id"].device)[:, None]
-        goal = mb["goal_images"][rows, mb["goal_id"]]  # [E, G, ...] -> [E, T, ...]
-        if "goal_feats" in mb:
-            goal_feat = mb["goal_feats"][rows, mb["goal_id"]]  # [E, G, D] -> [E, T, D]
-    return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), goal, mb.get("feat"), goal_feat)
+    """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes. A navigation batch's goals go in as
+    the episodes' G goal views with each step's goal_id: the policy CNN runs once per goal."""
+    return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), mb.get("goal_images"), mb.get("feat"),
+                  mb.get("goal_feats"), mb.get("goal_id"))
 
 
 def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:

@@ -253,7 +253,8 @@ def test_optimizer_settings_and_warmup_by_hand():
 
 def test_policy_forward_gathers_each_steps_goal():
     """A navigation batch carries G goal views per episode and goal_id per step: the policy sees, at step t, the
-    view of goal goal_id[t] (and its g features)."""
+    view of goal goal_id[t] (and its g features). It runs its CNN once per goal, not once per step: the outputs and
+    every gradient equal those of the per-step goal views."""
     cfg = preset("tiny")
     cfg.policy.see_g = True
     torch.manual_seed(0)
@@ -268,12 +269,29 @@ def test_policy_forward_gathers_each_steps_goal():
     gid = b["goal_id"]
     goal = torch.stack([b["goal_images"][e, gid[e]] for e in range(2)])
     goal_feat = torch.stack([b["goal_feats"][e, gid[e]] for e in range(2)])
+
+    def grads(out):
+        pol.zero_grad()
+        (out[0].square().sum() + out[1].sum()).backward()
+        return {n: p.grad.clone() for n, p in pol.named_parameters() if p.grad is not None}
+
+    want = pol(b["obs"], b["t"], b["mem"], b["mem_step"], goal, b["feat"], goal_feat)
+    got = policy_forward(pol, b)
+    assert torch.allclose(got[0], want[0], atol=1e-5) and torch.allclose(got[1], want[1], atol=1e-5)
+    g_want, g_got = grads(want), grads(got)
+    assert g_want.keys() == g_got.keys() and any("cnn" in n for n in g_got)
+    for n in g_want:
+        assert torch.allclose(g_got[n], g_want[n], atol=1e-5, rtol=1e-4), n
     with torch.no_grad():
-        want = pol(b["obs"], b["t"], b["mem"], b["mem_step"], goal, b["feat"], goal_feat)
-        got = policy_forward(pol, b)
         other = policy_forward(pol, {**b, "goal_id": torch.zeros_like(gid)})
-    assert torch.equal(got[0], want[0]) and torch.equal(got[1], want[1])
-    assert not torch.equal(other[0], got[0])  # the goal matters
+    assert not torch.allclose(other[0], got[0])  # the goal matters
+
+    calls = []
+    hook = pol.cnn.register_forward_hook(lambda m, i, o: calls.append(i[0].shape[0]))
+    with torch.no_grad():
+        policy_forward(pol, b)
+    hook.remove()
+    assert calls == [2 * 4, 2 * 3]  # the views of the 8 steps, then the 6 goals (not 8 goal views)
 
 
 def _lr0(cfg, epochs=1, minibatches=1):
