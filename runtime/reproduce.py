@@ -34,7 +34,7 @@ from selfnav.evaluation.report import merge_seeds, write_report
 from selfnav.evaluation.run_eval import evaluate
 from selfnav.evaluation.sptm import load_sptm, train_sptm_job
 from selfnav.evaluation.timing import PartTimer
-from selfnav.runtime.runs import launch, make_log, run_debug
+from selfnav.runtime.runs import EXIT_STOPPED, launch, make_log, run_debug
 from selfnav.sim.evalset import EvalSet
 from selfnav.storage.atomic import atomic_write_text
 
@@ -127,6 +127,8 @@ def _train(name, base, preset_name, house, folder, run, mode, actors, extra_over
     else:
         args = ["--preset", preset_name, "--house", str(house), *extra_overrides, *_override_args(overrides)]
         rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg, seed=seed)
+        if rc == EXIT_STOPPED:  # Ctrl-C or SIGTERM: the whole reproduction stops (rerun it to go on)
+            raise KeyboardInterrupt
         if rc != 0:
             raise RuntimeError(f"{name}: training exited with {rc} (see {run}/log.txt)")
 

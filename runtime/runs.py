@@ -264,6 +264,9 @@ EXIT_BUDGET_SPENT = 4
 """`selfnav train`'s exit code when an actor spent its restart budget."""
 EXIT_ADDRESS_IN_USE = 98
 """`selfnav learner`'s exit code when its listen endpoint is taken (as errno EADDRINUSE)."""
+EXIT_STOPPED = 130
+"""`selfnav train`'s exit code when Ctrl-C or SIGTERM stopped the run (the learner checkpointed; --resume goes on)."""
+"""`selfnav learner`'s exit code when its listen endpoint is taken (as errno EADDRINUSE)."""
 
 
 class AddressInUse(RuntimeError):
@@ -333,7 +336,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
     OUT/auth.txt, kept on resume); device, actor_device: the learner's and the actors' --device. Returns the
-    learner's exit code."""
+    learner's exit code, or EXIT_STOPPED when Ctrl-C or SIGTERM stopped the run."""
     chosen = endpoint is None
     check_fresh(out, resume)
     os.makedirs(out, exist_ok=True)
@@ -356,7 +359,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     def terminated(*_):
         raise KeyboardInterrupt  # SIGTERM (docker stop, a scheduler, kill) stops the run as Ctrl-C does
 
-    learner, actors, budget_spent = None, None, False
+    learner, actors, budget_spent, stopped = None, None, False, False
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, terminated) if main_thread else None
     try:  # from here on a Ctrl-C or SIGTERM stops whatever has started
@@ -380,6 +383,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
             time.sleep(0.5)
     except KeyboardInterrupt:
         log("Ctrl-C or SIGTERM: stopping learner and actors")
+        stopped = True
         if learner is not None:
             learner.send_signal(signal.SIGTERM)
     except RestartBudgetSpent as e:
@@ -399,6 +403,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
                 proc.wait(timeout=max(0.1, deadline - time.time()))
             except subprocess.TimeoutExpired:
                 proc.kill()
-    if learner is None:
-        return 130  # stopped before the learner started
+                proc.wait()
+    if learner is None or stopped:
+        return EXIT_STOPPED
     return EXIT_BUDGET_SPENT if budget_spent else learner.returncode

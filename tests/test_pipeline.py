@@ -261,7 +261,7 @@ def _launched(tmp_path, run, *args, **popen):
 
 def _assert_stops(proc, sig, run, log):
     proc.send_signal(sig)
-    assert proc.wait(timeout=60) is not None
+    assert proc.wait(timeout=60) == 130  # EXIT_STOPPED: the run did not finish, --resume goes on
     assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no learner or actor left behind
     assert os.path.exists(os.path.join(os.path.dirname(log), "checkpoints", "latest.pt"))
 

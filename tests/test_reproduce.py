@@ -168,3 +168,22 @@ def test_seeded_standard_error_hand_worked():
     assert seeded_standard_error([[0.0, 1.0, 1.0]]) == pytest.approx(standard_error([0.0, 1.0, 1.0]))
     # seeds that agree on every goal add nothing to the goals' error
     assert seeded_standard_error([[0.0, 1.0], [0.0, 1.0]]) == pytest.approx(0.5)
+
+
+def test_a_training_stopped_by_ctrl_c_or_sigterm_stops_the_reproduction(tmp_path, monkeypatch):
+    """launch returns EXIT_STOPPED when its run was stopped: reproduce must stop too (it used to go on to the next
+    part, or fail with 'training exited with None' when the learner had to be killed)."""
+    import selfnav.runtime.reproduce as rp
+    from selfnav.agent.config import preset
+    from selfnav.runtime.runs import EXIT_STOPPED
+
+    calls = []
+    monkeypatch.setattr(rp, "launch", lambda *a, **k: calls.append(a) or EXIT_STOPPED)
+    with pytest.raises(KeyboardInterrupt):
+        rp._train("ours_dense", preset("tiny"), "tiny", 1, str(tmp_path), str(tmp_path / "ours_dense"), "zenoh", 1,
+                  [], lambda s: None)
+    assert len(calls) == 1
+    monkeypatch.setattr(rp, "launch", lambda *a, **k: 3)
+    with pytest.raises(RuntimeError, match="training exited with 3"):
+        rp._train("ours_dense", preset("tiny"), "tiny", 1, str(tmp_path), str(tmp_path / "ours_dense"), "zenoh", 1,
+                  [], lambda s: None)
