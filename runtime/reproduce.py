@@ -222,8 +222,19 @@ def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
         return json.load(f)["mean"]
 
 
+def seed_finished(sf: str) -> bool:
+    """Every method of one house and seed is evaluated (its eval.json written)."""
+    return all(os.path.exists(os.path.join(sf, name, "eval.json")) for name in set(NAV_METHODS) | set(EXPLORE_METHODS))
+
+
 def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", actors: int = 2,
-              overrides: list[str] | None = None, quiet: bool = False, seeds: int = 1) -> dict:
+              overrides: list[str] | None = None, quiet: bool = False, seeds: int = 1,
+              report_only: bool = False) -> dict:
+    """Train and evaluate every method of every house and seed (finished parts reused), then write the report.
+    report_only: train and evaluate nothing; the report covers the house and seed pairs already evaluated in full
+    (with their cached learning curves and memory graphs), for a reproduction still running or stopped."""
+    if report_only:
+        return _report_so_far(preset_name, houses, out, overrides, quiet, seeds)
     os.makedirs(out, exist_ok=True)
     log = make_log(out, quiet)
     base = make_preset(preset_name)
@@ -253,4 +264,36 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         timings[str(house)] = timer.parts
     report = write_report(out, base, all_results, timings, graphs, curves)
     log(f"report written to {os.path.join(out, 'report.md')}")
+    return report
+
+
+def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
+    if not os.path.isdir(out):
+        raise FileNotFoundError(f"{out}: no such folder (nothing reproduced there yet)")
+    log = make_log(out, quiet)
+    base = make_preset(preset_name)
+    if overrides:
+        base = apply_overrides(base, overrides)
+    all_results, timings, graphs, curves = {}, {}, {}, {}
+    for house in houses:
+        folder = os.path.join(out, f"house_{house}")
+        done = [s for s in range(seeds) if seed_finished(seed_folder(folder, s))]
+        log(f"house {house}: seeds evaluated in full: {done or 'none'}")
+        if not done:
+            continue
+        es_path = check_eval_set(folder, base)
+        per_seed = [evaluate_house(seed_folder(folder, s), house, base, log, quiet, None, es_path, s) for s in done]
+        all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
+        curves[str(house)] = [{m: json.load(open(c)) for m in CURVE_METHODS
+                               if os.path.exists(c := os.path.join(seed_folder(folder, s), m, "curve.json"))}
+                              for s in done]
+        g = os.path.join(folder, "ours_dense", "graph.json")
+        if os.path.exists(g):
+            with open(g) as f:
+                graphs[str(house)] = json.load(f)["mean"]
+        timings[str(house)] = PartTimer(os.path.join(folder, "timings.json")).parts
+    if not all_results:
+        raise FileNotFoundError(f"{out}: no house has a seed with every method evaluated yet")
+    report = write_report(out, base, all_results, timings, graphs, curves)
+    log(f"report of the finished parts written to {os.path.join(out, 'report.md')}")
     return report

@@ -392,7 +392,8 @@ def cmd_reproduce(a) -> int:
     if a.seeds < 1:
         raise SystemExit(f"selfnav reproduce: --seeds must be at least 1, got {a.seeds}")
     try:
-        rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides, seeds=a.seeds)
+        rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides, seeds=a.seeds,
+                        report_only=a.report_only)
     except StaleRunError as e:
         raise SystemExit(f"selfnav reproduce: {e}")
     print(json.dumps({"out": a.out, "spl_mean": {m: v["mean"] for m, v in rep["table"]["spl"].items()},
@@ -596,6 +597,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "1); the report averages them, its errors include the seed-to-seed spread")
     rp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                     help="override one config field for every method (repeatable)")
+    rp.add_argument("--report-only", action="store_true", help="train and evaluate nothing: write the report of the "
+                    "house/seed pairs already evaluated in full (for a reproduction still running or stopped)")
     rp.add_argument("--threads", type=int, default=2, help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
     rp.set_defaults(fn=cmd_reproduce)
 

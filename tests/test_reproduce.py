@@ -57,6 +57,16 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     again = reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True)
     assert again["table"] == rep["table"]
     assert os.path.getmtime(os.path.join(out, "house_1", "ours_dense", "checkpoints", "final.pt")) == before
+    # --report-only: the report of what is finished (seed 0 of house 1; house 5 and seed 1 not started), nothing run
+    so_far = reproduce("tiny", ["1", "5"], out, quiet=True, seeds=2, report_only=True)
+    assert so_far["table"] == rep["table"] and so_far["seeds"] == 1 and so_far["nav_curves"] == rep["nav_curves"]
+    assert so_far["memory_graph"] == rep["memory_graph"]
+    assert not os.path.exists(os.path.join(out, "house_1", "seed_1")) and not os.path.exists(os.path.join(out, "house_5"))
+    with pytest.raises(FileNotFoundError, match="no such folder"):
+        reproduce("tiny", ["1"], str(tmp_path / "empty"), quiet=True, report_only=True)
+    os.makedirs(tmp_path / "empty")
+    with pytest.raises(FileNotFoundError, match="no house has a seed with every method evaluated yet"):
+        reproduce("tiny", ["1"], str(tmp_path / "empty"), quiet=True, report_only=True)
     # another config on the same --out is refused, naming what differs, before anything is trained or overwritten
     with pytest.raises(StaleRunError, match=r"stages\.explore_updates: run has 1, this command 2"):
         reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True, overrides=["stages.explore_updates=2"])
