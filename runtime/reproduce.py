@@ -222,6 +222,12 @@ def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
         return json.load(f)["mean"]
 
 
+def _setup(out: str, preset_name: str, overrides, quiet: bool):
+    """The reproduction's log (in `out`) and the config every method starts from."""
+    base = make_preset(preset_name)
+    return make_log(out, quiet), apply_overrides(base, overrides) if overrides else base
+
+
 def seed_finished(sf: str) -> bool:
     """Every method of one house and seed is evaluated (its eval.json written)."""
     return all(os.path.exists(os.path.join(sf, name, "eval.json")) for name in set(NAV_METHODS) | set(EXPLORE_METHODS))
@@ -236,10 +242,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
     if report_only:
         return _report_so_far(preset_name, houses, out, overrides, quiet, seeds)
     os.makedirs(out, exist_ok=True)
-    log = make_log(out, quiet)
-    base = make_preset(preset_name)
-    if overrides:
-        base = apply_overrides(base, overrides)
+    log, base = _setup(out, preset_name, overrides, quiet)
     all_results, timings, graphs, curves = {}, {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
@@ -270,10 +273,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
 def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
     if not os.path.isdir(out):
         raise FileNotFoundError(f"{out}: no such folder (nothing reproduced there yet)")
-    log = make_log(out, quiet)
-    base = make_preset(preset_name)
-    if overrides:
-        base = apply_overrides(base, overrides)
+    log, base = _setup(out, preset_name, overrides, quiet)
     all_results, timings, graphs, curves = {}, {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
