@@ -157,11 +157,26 @@ def _goal_values(metric: str):
     return values
 
 
+def rnet_table(rnet: dict | None) -> dict:
+    """{house: [per seed R figures]} -> {house: the means over seeds (and the seed count)}, plus "mean" over houses;
+    `of_ceiling` is the temporal pair accuracy over the label ceiling."""
+    out = {}
+    for h, seeds in (rnet or {}).items():
+        if seeds:
+            row = {k: _mean(s.get(k) for s in seeds) for k in seeds[0]}
+            row["of_ceiling"] = _mean(s["pair_accuracy"] / s["label_ceiling"] for s in seeds)
+            out[h] = {**row, "seeds": len(seeds)}
+    if out:
+        keys = [k for k in next(iter(out.values())) if k != "seeds"]
+        out["mean"] = {k: _mean(out[h][k] for h in list(out)) for k in keys}
+    return out
+
+
 def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None,
-                 graphs: dict | None = None, snapshots: dict | None = None) -> dict:
+                 graphs: dict | None = None, snapshots: dict | None = None, rnet: dict | None = None) -> dict:
     """results: {house: {method: eval result}}; timings: {house: {part: s}}; graphs: {house: `selfnav graph` means of
-    ours}; snapshots: {house: [per seed {method: {update: {spl, success}}}]}, the learning curves' evaluations (the
-    last three optional)."""
+    ours}; snapshots: {house: [per seed {method: {update: {spl, success}}}]}, the learning curves' evaluations;
+    rnet: {house: [per seed `rnet_quality` figures]} (the last four optional)."""
     houses = list(results)
     table = {}
     for metric in ("spl", "success"):
@@ -195,7 +210,8 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
               "curve_env_steps": _stage_steps(out, houses), "ablation": ablation,
               "checks": paper_checks(table, coverage, table_se, coverage_se),
               "memory_graph": graphs or {}, "timings_s": timings or {}, "per_goal": breakdown,
-              "curve_goals": st.curve_goals, "nav_curves": nav_curves(out, houses, snapshots)}
+              "curve_goals": st.curve_goals, "nav_curves": nav_curves(out, houses, snapshots),
+              "rnet": rnet_table(rnet)}
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
     atomic_write_text(os.path.join(out, "report.md"), _markdown(report, figs))
@@ -249,6 +265,17 @@ def _markdown(r: dict, figs: list[str]) -> str:
         margin = "—" if c.get("margin_se") is None else f"{c['margin_se']:+.1f}"
         lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} "
                      f"| {margin} |")
+    if r.get("rnet"):
+        lines += ["", "## Stage 1: R on fresh random walks (`selfnav rnet eval`)", "",
+                  "Temporal pairs are labelled as R was trained (reachable within k steps, or at least gamma k apart); "
+                  "the label ceiling is the accuracy of an oracle that knows where each frame was taken (random walks "
+                  "revisit places, so no R reaches 100%). Geodesic pairs: within 1 m against at least 3 m apart.", "",
+                  "| house | seeds | temporal accuracy | label ceiling | of the ceiling | ROC AUC | geodesic accuracy | "
+                  "geodesic ROC AUC |", "|---|---|---|---|---|---|---|---|"]
+        for h, q in r["rnet"].items():
+            lines.append(f"| {h} | {q.get('seeds', '')} | {_fmt(q['pair_accuracy'])} % | {_fmt(q['label_ceiling'])} % | "
+                         f"{_fmt(q['of_ceiling'])} % | {_fmt(q['roc_auc'], False, digits=3)} | "
+                         f"{_fmt(q['geodesic_accuracy'])} % | {_fmt(q['geodesic_auc'], False, digits=3)} |")
     if r.get("memory_graph"):
         lines += ["", f"## Ours' memory graph (the dense reward's distance), after {r['explore_steps']} exploration "
                   "steps", "", "Measured by `selfnav graph`: SMB entries placed where they were seen; Spearman is the "

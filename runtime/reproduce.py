@@ -204,6 +204,28 @@ def learning_curves(folder: str, house, base: Config, es_path: str, log, timer: 
     return out
 
 
+def rnet_quality(folder: str, log, quiet: bool, timer: PartTimer | None = None, seed: int = 0,
+                 cached_only: bool = False) -> dict | None:
+    """`selfnav rnet eval` of ours' R (stage 1 of this house and seed) on fresh random walks, cached in
+    ours_dense/rnet_eval.json: temporal pair accuracy against its label ceiling, ROC AUC, geodesic-labelled pairs.
+    cached_only: None when it has not been measured."""
+    from selfnav.learner.rnet_job import eval_job
+
+    run = os.path.join(folder, "ours_dense")
+    path = os.path.join(run, "rnet_eval.json")
+    if not os.path.exists(path):
+        if cached_only:
+            return None
+        log(f"{_part('ours_dense', seed)}: evaluating R on fresh walks")
+        with timer(_part("eval rnet", seed)) if timer else contextlib.nullcontext():
+            eval_job(run, quiet=quiet)  # writes rnet_eval.json
+    with open(path) as f:
+        res = json.load(f)
+    return {"pair_accuracy": res["temporal"]["pair_accuracy"], "roc_auc": res["temporal"]["roc_auc"],
+            "label_ceiling": res["temporal"]["label_ceiling"]["pair_accuracy"],
+            "geodesic_accuracy": res["geodesic"].get("pair_accuracy"), "geodesic_auc": res["geodesic"].get("roc_auc")}
+
+
 def _snapshot_update(path: str) -> int:
     return int(os.path.basename(path)[len("curve_"):-len(".pt")])
 
@@ -243,7 +265,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         return _report_so_far(preset_name, houses, out, overrides, quiet, seeds)
     os.makedirs(out, exist_ok=True)
     log, base = _setup(out, preset_name, overrides, quiet)
-    all_results, timings, graphs, curves = {}, {}, {}, {}
+    all_results, timings, graphs, curves, rnet = {}, {}, {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
@@ -262,10 +284,11 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
                                    sptm_out, seed=seed, quiet=quiet)
             per_seed.append(evaluate_house(sf, house, base, log, quiet, timer, es_path, seed))
             curves.setdefault(str(house), []).append(learning_curves(sf, house, base, es_path, log, timer, seed))
+            rnet.setdefault(str(house), []).append(rnet_quality(sf, log, quiet, timer, seed))
         all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
         graphs[str(house)] = memory_graph(folder, log, timer)
         timings[str(house)] = timer.parts
-    report = write_report(out, base, all_results, timings, graphs, curves)
+    report = write_report(out, base, all_results, timings, graphs, curves, rnet)
     log(f"report written to {os.path.join(out, 'report.md')}")
     return report
 
@@ -274,7 +297,7 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
     if not os.path.isdir(out):
         raise FileNotFoundError(f"{out}: no such folder (nothing reproduced there yet)")
     log, base = _setup(out, preset_name, overrides, quiet)
-    all_results, timings, graphs, curves = {}, {}, {}, {}
+    all_results, timings, graphs, curves, rnet = {}, {}, {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         done = [s for s in range(seeds) if seed_finished(seed_folder(folder, s))]
@@ -287,6 +310,8 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
         curves[str(house)] = [{m: json.load(open(c)) for m in CURVE_METHODS
                                if os.path.exists(c := os.path.join(seed_folder(folder, s), m, "curve.json"))}
                               for s in done]
+        rnet[str(house)] = [q for s in done if (q := rnet_quality(seed_folder(folder, s), log, quiet,
+                                                                   cached_only=True)) is not None]
         g = os.path.join(folder, "ours_dense", "graph.json")
         if os.path.exists(g):
             with open(g) as f:
@@ -294,6 +319,6 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
         timings[str(house)] = PartTimer(os.path.join(folder, "timings.json")).parts
     if not all_results:
         raise FileNotFoundError(f"{out}: no house has a seed with every method evaluated yet")
-    report = write_report(out, base, all_results, timings, graphs, curves)
+    report = write_report(out, base, all_results, timings, graphs, curves, rnet)
     log(f"report of the finished parts written to {os.path.join(out, 'report.md')}")
     return report

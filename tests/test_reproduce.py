@@ -50,6 +50,11 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     for png in ("navigation_by_distance.png", "coverage_curves.png", "ablation_bonus.png", "navigation_curves.png"):
         assert os.path.getsize(os.path.join(out, png)) > 1000
     assert json.load(open(os.path.join(out, "report.json")))["preset"] == "tiny"
+    q = rep["rnet"]["1"]  # stage 1's R measured on fresh walks, cached beside ours
+    saved = json.load(open(os.path.join(out, "house_1", "ours_dense", "rnet_eval.json")))
+    assert q["pair_accuracy"] == saved["temporal"]["pair_accuracy"] and q["seeds"] == 1
+    assert q["of_ceiling"] == pytest.approx(q["pair_accuracy"] / saved["temporal"]["label_ceiling"]["pair_accuracy"])
+    assert "Stage 1: R on fresh random walks" in md
     for m in METHODS:
         assert os.path.exists(os.path.join(out, "house_1", m, "checkpoints", "final.pt"))
     # a second run reuses everything: same numbers, no training
@@ -60,7 +65,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     # --report-only: the report of what is finished (seed 0 of house 1; house 5 and seed 1 not started), nothing run
     so_far = reproduce("tiny", ["1", "5"], out, quiet=True, seeds=2, report_only=True)
     assert so_far["table"] == rep["table"] and so_far["seeds"] == 1 and so_far["nav_curves"] == rep["nav_curves"]
-    assert so_far["memory_graph"] == rep["memory_graph"]
+    assert so_far["memory_graph"] == rep["memory_graph"] and so_far["rnet"] == rep["rnet"]
     assert not os.path.exists(os.path.join(out, "house_1", "seed_1")) and not os.path.exists(os.path.join(out, "house_5"))
     with pytest.raises(FileNotFoundError, match="no such folder"):
         reproduce("tiny", ["1"], str(tmp_path / "empty"), quiet=True, report_only=True)
@@ -85,7 +90,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
                                                                      seed1["spl"]) / 2)
     assert [s["spl"] for s in two["per_seed"]["1"]["ours_dense"]] == [rep["table"]["spl"]["ours_dense"]["1"],
                                                                       seed1["spl"]]
-    assert "train ours_dense (seed 1)" in two["timings_s"]["1"]
+    assert "train ours_dense (seed 1)" in two["timings_s"]["1"] and two["rnet"]["1"]["seeds"] == 2
     assert "SPL (%) of each seed" in open(os.path.join(out, "report.md")).read()
 
 
@@ -197,3 +202,20 @@ def test_a_training_stopped_by_ctrl_c_or_sigterm_stops_the_reproduction(tmp_path
     with pytest.raises(RuntimeError, match="training exited with 3"):
         rp._train("ours_dense", preset("tiny"), "tiny", 1, str(tmp_path), str(tmp_path / "ours_dense"), "zenoh", 1,
                   [], lambda s: None)
+
+
+def test_rnet_table_means_over_seeds_and_houses_by_hand():
+    from selfnav.evaluation.report import rnet_table
+
+    def q(acc, ceil, auc):
+        return {"pair_accuracy": acc, "label_ceiling": ceil, "roc_auc": auc, "geodesic_accuracy": None,
+                "geodesic_auc": auc}
+
+    t = rnet_table({"3": [q(0.8, 0.9, 0.90), q(0.9, 0.9, 0.94)], "4": [q(0.85, 0.85, 0.96)], "5": []})
+    assert set(t) == {"3", "4", "mean"}
+    assert t["3"]["pair_accuracy"] == pytest.approx(0.85) and t["3"]["seeds"] == 2
+    assert t["3"]["of_ceiling"] == pytest.approx((0.8 / 0.9 + 1.0) / 2)  # each seed against its own ceiling
+    assert t["3"]["geodesic_accuracy"] is None
+    assert t["mean"]["of_ceiling"] == pytest.approx(((0.8 / 0.9 + 1.0) / 2 + 1.0) / 2)
+    assert t["mean"]["roc_auc"] == pytest.approx((0.92 + 0.96) / 2)
+    assert rnet_table(None) == {}
