@@ -266,7 +266,6 @@ EXIT_ADDRESS_IN_USE = 98
 """`selfnav learner`'s exit code when its listen endpoint is taken (as errno EADDRINUSE)."""
 EXIT_STOPPED = 130
 """`selfnav train`'s exit code when Ctrl-C or SIGTERM stopped the run (the learner checkpointed; --resume goes on)."""
-"""`selfnav learner`'s exit code when its listen endpoint is taken (as errno EADDRINUSE)."""
 
 
 class AddressInUse(RuntimeError):
