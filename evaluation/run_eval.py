@@ -55,14 +55,21 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
 
 
 def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, seed: int = 0,
-             random_baseline: bool = False, quiet: bool = False, observer=None) -> dict:
-    agent = RandomAgent(seed) if random_baseline else PolicyAgent.from_run(run, seed=seed)
+             random_baseline: bool = False, quiet: bool = False, observer=None, checkpoint: str | None = None) -> dict:
+    """Evaluate the run's final policies (or those of `checkpoint`, e.g. checkpoints/curve_00020.pt) or Random on
+    its house; the result goes to RUN/eval.json (eval_random.json, or eval_<checkpoint name>.json)."""
+    if checkpoint is not None and random_baseline:
+        raise ValueError("--checkpoint and --random exclude each other: Random has no weights")
+    agent = RandomAgent(seed) if random_baseline else PolicyAgent.from_run(run, seed=seed, checkpoint=checkpoint)
     house = run_house(run)
     res = evaluate(agent, agent_cfg(run), house, eval_set or os.path.join(run, "evalset.npz"), n_goals, seed=seed,
                    quiet=quiet, observer=observer)
     res["run"] = run
     res["method"] = "random" if random_baseline else "ours"
-    name = "eval_random.json" if random_baseline else "eval.json"
+    if checkpoint is not None:
+        res["checkpoint"] = checkpoint
+    name = ("eval_random.json" if random_baseline else "eval.json" if checkpoint is None else
+            f"eval_{os.path.splitext(os.path.basename(checkpoint))[0]}.json")
     atomic_write_text(os.path.join(run, name), json.dumps(res, indent=1))
     return res
 

@@ -342,6 +342,8 @@ def cmd_eval(a) -> int:
 
     from selfnav.evaluation.run_eval import eval_run
 
+    if a.checkpoint and a.random:
+        raise SystemExit("selfnav eval: --checkpoint and --random exclude each other (Random has no weights)")
     torch.set_num_threads(a.threads)
     recorders = []
     if a.rerun:
@@ -357,7 +359,7 @@ def cmd_eval(a) -> int:
 
     try:
         res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random,
-                       quiet=a.json, observer=Observers(*recorders) if recorders else None)
+                       quiet=a.json, observer=Observers(*recorders) if recorders else None, checkpoint=a.checkpoint)
     finally:
         for r in recorders:
             r.close()
@@ -566,6 +568,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--eval-set", default=None, help="eval set file (default RUN/evalset.npz, made if missing)")
     ev.add_argument("--goals", type=int, default=None, help="goals when making an eval set (default by preset)")
     ev.add_argument("--random", action="store_true", help="evaluate the Random baseline on this run's house instead")
+    ev.add_argument("--checkpoint", default=None, metavar="FILE",
+                    help="evaluate this checkpoint's policies (e.g. RUN/checkpoints/curve_00020.pt) instead of the final "
+                    "ones; the result goes to RUN/eval_<name>.json")
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--threads", type=int, default=2)
     ev.add_argument("--json", action="store_true")

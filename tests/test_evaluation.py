@@ -169,3 +169,39 @@ def test_metrics_take_plain_lists_and_edge_cases_by_hand():
     # one item per seed: the items' error is undefined (one mean), the seeds' is SE([1, 3]) = 1
     assert seeded_standard_error([[1], [3]]) == pytest.approx(1.0)
     assert seeded_standard_error([[], []]) is None
+
+
+def test_eval_of_a_checkpoint_writes_its_own_file_and_uses_its_weights(tmp_path):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    import torch
+
+    from selfnav.agent.config import preset
+    from selfnav.evaluation.agents import PolicyAgent
+    from selfnav.runtime.runs import run_debug
+
+    run = str(tmp_path / "run")
+    run_debug(preset("tiny"), 1, run, progress=False, quiet=True)
+    snap = os.path.join(run, "checkpoints", "curve_00000.pt")  # the navigation policy before its first update
+    assert os.path.exists(snap)
+
+    def selfnav(*args):
+        return subprocess.run([sys.executable, "-m", "selfnav", "eval", run, *args], capture_output=True, text=True)
+
+    r = selfnav("--checkpoint", snap, "--json")
+    assert r.returncode == 0, r.stderr
+    saved = json.load(open(os.path.join(run, "eval_curve_00000.json")))
+    assert saved["checkpoint"] == snap and json.loads(r.stdout)["spl"] == saved["spl"]
+    assert not os.path.exists(os.path.join(run, "eval.json"))  # the final policy's result is not overwritten
+    before = PolicyAgent.from_run(run, checkpoint=snap).models["navigate"].state_dict()
+    final = PolicyAgent.from_run(run).models["navigate"].state_dict()
+    want = torch.load(snap, weights_only=True)["models"]["navigate"]
+    assert all(torch.equal(before[k], want[k]) for k in want)
+    assert not all(torch.equal(before[k], final[k]) for k in final)  # one update later the weights differ
+    r = selfnav("--checkpoint", snap, "--random")
+    assert r.returncode != 0 and "--checkpoint and --random exclude each other" in r.stderr
+    r = selfnav("--checkpoint", os.path.join(run, "checkpoints", "nope.pt"))
+    assert r.returncode == 2 and "nope.pt" in r.stderr
