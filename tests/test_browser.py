@@ -28,10 +28,30 @@ def _near(img: np.ndarray, rgb, tol: int = 30) -> int:
     return int((np.abs(img.astype(int) - np.array(rgb)).max(-1) <= tol).sum())
 
 
+def _regions(img: np.ndarray):
+    """The map's half (left) and the plots' half (right) of a viewer screenshot."""
+    h, w = img.shape[:2]
+    return img[: int(0.7 * h), : w // 2], img[int(0.05 * h): int(0.75 * h), w // 2:].astype(int)
+
+
+def _path_pixels(img: np.ndarray) -> int:
+    return _near(_regions(img)[0], PATH_RGB)
+
+
+def _curve_pixels(img: np.ndarray) -> int:
+    right = _regions(img)[1]
+    return int(((right.max(-1) - right.min(-1)) > 60).sum())
+
+
+def _drawn(img: np.ndarray) -> bool:
+    return _path_pixels(img) > 200 and _curve_pixels(img) > 2000
+
+
 def _screenshot_when_drawn(url: str, shot: str, profile, deadline_s: float = 180.0) -> np.ndarray:
     """Open `url` in headless Chromium (Selenium over Debian's chromedriver) and take screenshots until the page
-    shows the map's path (the viewer's WebAssembly bundle takes a while to compile in software GL), or the
-    deadline passes. Returns the last screenshot, also saved as `shot`."""
+    shows the map's path and the plots' curves in full (the viewer's WebAssembly bundle takes a while to compile
+    in software GL, and a busy machine draws a page in parts), or the deadline passes. Returns the last
+    screenshot, also saved as `shot`."""
     import time
 
     from selenium import webdriver
@@ -53,7 +73,7 @@ def _screenshot_when_drawn(url: str, shot: str, profile, deadline_s: float = 180
             time.sleep(3)
             driver.save_screenshot(shot)
             img = np.asarray(Image.open(shot).convert("RGB"))
-            if _near(img, PATH_RGB) > 20 or time.monotonic() > end:
+            if _drawn(img) or time.monotonic() > end:
                 return img
     finally:
         driver.quit()
@@ -70,8 +90,6 @@ def test_the_web_viewer_shows_the_map_and_curves_of_a_tiny_run(tmp_path):
     finally:
         viewer.close()
     assert img.shape[1] == 1600 and img.std() > 10, "a blank page"
-    h, w = img.shape[:2]
-    left, right = img[: int(0.7 * h), : w // 2], img[int(0.05 * h): int(0.75 * h), w // 2:].astype(int)
-    assert _near(left, PATH_RGB) > 200, "no agent path on the map"  # seen: 1765 pixels
-    coloured = int(((right.max(-1) - right.min(-1)) > 60).sum())
+    assert _path_pixels(img) > 200, f"no agent path on the map ({_path_pixels(img)} pixels; seen: 1765)"
+    coloured = _curve_pixels(img)
     assert coloured > 2000, f"no curves in the plots ({coloured} coloured pixels; seen: 4946)"
