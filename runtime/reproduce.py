@@ -34,6 +34,7 @@ from selfnav.evaluation.report import merge_seeds, write_report
 from selfnav.evaluation.run_eval import evaluate
 from selfnav.evaluation.sptm import load_sptm, train_sptm_job
 from selfnav.evaluation.timing import PartTimer
+from selfnav.learner.rnet_job import eval_job
 from selfnav.runtime.runs import EXIT_STOPPED, launch, make_log, run_debug
 from selfnav.sim.evalset import EvalSet
 from selfnav.storage.atomic import atomic_write_text
@@ -209,8 +210,6 @@ def rnet_quality(folder: str, log, quiet: bool, timer: PartTimer | None = None, 
     """`selfnav rnet eval` of ours' R (stage 1 of this house and seed) on fresh random walks, cached in
     ours_dense/rnet_eval.json: temporal pair accuracy against its label ceiling, ROC AUC, geodesic-labelled pairs.
     cached_only: None when it has not been measured."""
-    from selfnav.learner.rnet_job import eval_job
-
     run = os.path.join(folder, "ours_dense")
     path = os.path.join(run, "rnet_eval.json")
     if not os.path.exists(path):
@@ -224,6 +223,17 @@ def rnet_quality(folder: str, log, quiet: bool, timer: PartTimer | None = None, 
     return {"pair_accuracy": res["temporal"]["pair_accuracy"], "roc_auc": res["temporal"]["roc_auc"],
             "label_ceiling": res["temporal"]["label_ceiling"]["pair_accuracy"],
             "geodesic_accuracy": res["geodesic"].get("pair_accuracy"), "geodesic_auc": res["geodesic"].get("roc_auc")}
+
+
+def _cached_curves(folder: str) -> dict:
+    """The learning curves `learning_curves` has already measured in one house/seed folder (none are made)."""
+    out = {}
+    for name in CURVE_METHODS:
+        path = os.path.join(folder, name, "curve.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                out[name] = json.load(f)
+    return out
 
 
 def _snapshot_update(path: str) -> int:
@@ -307,9 +317,7 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
         es_path = check_eval_set(folder, base)
         per_seed = [evaluate_house(seed_folder(folder, s), house, base, log, quiet, None, es_path, s) for s in done]
         all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
-        curves[str(house)] = [{m: json.load(open(c)) for m in CURVE_METHODS
-                               if os.path.exists(c := os.path.join(seed_folder(folder, s), m, "curve.json"))}
-                              for s in done]
+        curves[str(house)] = [_cached_curves(seed_folder(folder, s)) for s in done]
         rnet[str(house)] = [q for s in done if (q := rnet_quality(seed_folder(folder, s), log, quiet,
                                                                    cached_only=True)) is not None]
         g = os.path.join(folder, "ours_dense", "graph.json")
