@@ -240,12 +240,14 @@ def _snapshot_update(path: str) -> int:
     return int(os.path.basename(path)[len("curve_"):-len(".pt")])
 
 
-def memory_graph(folder: str, log, timer: PartTimer | None = None) -> dict:
+def memory_graph(folder: str, log, timer: PartTimer | None = None, cached_only: bool = False) -> dict | None:
     """`selfnav graph` of ours (its R and exploration policy build the graph the dense reward is measured on):
-    the per-episode means, cached in ours_dense/graph.json."""
+    the per-episode means, cached in ours_dense/graph.json. cached_only: None when it has not been measured."""
 
     out = os.path.join(folder, "ours_dense", "graph.json")
     if not os.path.exists(out):
+        if cached_only:
+            return None
         log("ours_dense: measuring its memory graph")
         with timer("eval memory graph") if timer else contextlib.nullcontext():
             res = graph_report(os.path.join(folder, "ours_dense"))
@@ -320,10 +322,8 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
         curves[str(house)] = [_cached_curves(seed_folder(folder, s)) for s in done]
         rnet[str(house)] = [q for s in done if (q := rnet_quality(seed_folder(folder, s), log, quiet,
                                                                    cached_only=True)) is not None]
-        g = os.path.join(folder, "ours_dense", "graph.json")
-        if os.path.exists(g):
-            with open(g) as f:
-                graphs[str(house)] = json.load(f)["mean"]
+        if (g := memory_graph(folder, log, cached_only=True)) is not None:
+            graphs[str(house)] = g
         timings[str(house)] = PartTimer(os.path.join(folder, "timings.json")).parts
     if not all_results:
         raise FileNotFoundError(f"{out}: no house has a seed with every method evaluated yet")

@@ -342,8 +342,6 @@ def cmd_eval(a) -> int:
 
     from selfnav.evaluation.run_eval import eval_run
 
-    if a.checkpoint and a.random:
-        raise SystemExit("selfnav eval: --checkpoint and --random exclude each other (Random has no weights)")
     torch.set_num_threads(a.threads)
     recorders = []
     if a.rerun:
@@ -360,6 +358,8 @@ def cmd_eval(a) -> int:
     try:
         res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random,
                        quiet=a.json, observer=Observers(*recorders) if recorders else None, checkpoint=a.checkpoint)
+    except ValueError as e:  # flags that exclude each other, an eval set of another house
+        raise SystemExit(f"selfnav eval: {e}")
     finally:
         for r in recorders:
             r.close()
