@@ -91,7 +91,8 @@ def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor) -> torch.Tensor
 
 
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:
-    """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes."""
+    """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes. Returns the losses'
+    means over the optimiser steps, the gradient norm before clipping (mean) and the share of steps it was clipped."""
     with torch.no_grad():
         last_value = batch.get("last_value", torch.zeros_like(batch["rewards"][:, 0]))
         adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], last_value, cfg.gamma, cfg.gae_lambda)
@@ -99,6 +100,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     data = {**batch, "adv": adv, "ret": ret}
     E = batch["actions"].shape[0]
     stats: dict[str, list[float]] = {k: [] for k in PPOLoss._fields}
+    norms: list[float] = []
     # Scored as the actors act, with dropout off: with it on in the update only, the ratio is not 1 before any step
     # and clipping drops gradients for no reason. (The policies hold no batch norm, so eval() changes dropout only.)
     policy.eval()
@@ -112,12 +114,14 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
                             mb["valid"], cfg.clip, cfg.value_coef, cfg.entropy_coef)
             opt.zero_grad(set_to_none=True)
             loss.total.backward()
-            nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)
+            norms.append(float(nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)))
             opt.step()
             sched.step()
             for k, val in zip(PPOLoss._fields, loss):
                 stats[k].append(float(val.detach()))
     out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}
+    out["losses/grad_norm"] = sum(norms) / len(norms)  # before clipping: above max_grad_norm, the clip acted
+    out["losses/grad_clipped"] = sum(n > cfg.max_grad_norm for n in norms) / len(norms)
     out["losses/explained_variance"] = _explained_variance(batch["values"], ret, batch["valid"])
     out["charts/lr"] = sched.get_last_lr()[0]
     return out

@@ -349,3 +349,32 @@ def test_minibatches_follow_the_given_generator():
         ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(5))
         results.append(torch.cat([p.detach().flatten() for p in pol.parameters()]))
     assert torch.equal(results[0], results[1])
+
+
+def test_update_reports_the_gradient_norm_before_clipping():
+    cfg = _lr0(preset("tiny"))
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8).eval()
+    b = _batch(cfg)
+    with torch.no_grad():
+        logits, values = policy_forward(pol, b)
+        b["logp"], b["values"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"]), values
+    cfg.ppo.minibatches, cfg.ppo.epochs = 1, 1
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    # the norm of the one step's whole gradient, taken by hand
+    adv, ret = gae(b["rewards"], b["values"], b["dones"], b["last_value"], cfg.ppo.gamma, cfg.ppo.gae_lambda)
+    logits, value = policy_forward(pol, b)
+    dist = torch.distributions.Categorical(logits=logits)
+    loss = ppo_loss(dist.log_prob(b["actions"]), b["logp"], normalise_advantages(adv, b["valid"]), value, ret,
+                    dist.entropy(), b["valid"], cfg.ppo.clip, cfg.ppo.value_coef, cfg.ppo.entropy_coef)
+    pol.zero_grad()
+    loss.total.backward()
+    norm = float(torch.cat([p.grad.flatten() for p in pol.parameters() if p.grad is not None]).norm())
+    cfg.ppo.max_grad_norm = norm * 2
+    out = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    assert out["losses/grad_norm"] == pytest.approx(norm, rel=1e-4)
+    assert out["losses/grad_clipped"] == 0.0
+    cfg.ppo.max_grad_norm = norm / 2  # the clip acts; what is reported is still the norm before it
+    out = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+    assert out["losses/grad_norm"] == pytest.approx(norm, rel=1e-4)
+    assert out["losses/grad_clipped"] == 1.0
