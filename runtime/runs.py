@@ -330,11 +330,12 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
            rerun: str | None = None, seed: int = 0, auth: str | None = None,
            zenoh_config: str | None = None, device: str = "auto", actor_device: str = "cpu",
-           record_episodes: str | None = None) -> int:
+           record_episodes: str | None = None, learner_threads: int = 2) -> int:
     """Start the learner and n actor processes over Zenoh on this machine; restart actors that die; stop all on
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
-    OUT/auth.txt, kept on resume); device, actor_device: the learner's and the actors' --device. Returns the
+    OUT/auth.txt, kept on resume); device, actor_device: the learner's and the actors' --device; learner_threads: the
+    learner's torch threads (each actor uses 1). Returns the
     learner's exit code, or EXIT_STOPPED when Ctrl-C or SIGTERM stopped the run."""
     chosen = endpoint is None
     check_fresh(out, resume)
@@ -350,7 +351,8 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
 
     def start_learner(endpoint: str) -> subprocess.Popen:
         return subprocess.Popen(py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed",
-                                      str(seed), "--device", device] + (["--resume"] if resume else [])
+                                      str(seed), "--device", device, "--threads", str(learner_threads)]
+                                + (["--resume"] if resume else [])
                                 + ([] if progress else ["--no-progress"])
                                 + (["--init-from", init[0], "--init-stage", init[1]] if init else [])
                                 + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else []))

@@ -224,7 +224,7 @@ def _train(a, cfg) -> int:
         rc = launch(_cfg_argv(a), a.out, a.actors, a.run, endpoint=a.endpoint, resume=a.resume,
                     progress=not a.no_progress, init=_init(a), rerun=a.rerun, seed=a.seed,
                     max_restarts=a.max_restarts, auth=a.auth, zenoh_config=a.zenoh_config, device=a.device,
-                    actor_device=a.actor_device, record_episodes=a.record)
+                    actor_device=a.actor_device, record_episodes=a.record, learner_threads=a.threads)
     return rc
 
 
@@ -504,7 +504,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--resume", action="store_true", help="continue from the run folder's latest checkpoint")
     tr.add_argument("--seed", type=int, default=0, help="run seed: the learner's, and the actors' through it "
                     "(default 0)")
-    tr.add_argument("--threads", type=int, default=2, help="torch threads in debug mode (default 2)")
+    tr.add_argument("--threads", type=int, default=2, help="the learner's torch threads: its process's (zenoh) or this "
+                    "process's (debug) (default 2)")
     tr.add_argument("--max-restarts", type=int, default=10, metavar="N",
                     help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
                     "minutes before crashing has its budget back (default 10)")

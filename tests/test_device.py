@@ -80,17 +80,18 @@ class _FakeProc:
         self.returncode = -9
 
 
-def test_the_launcher_gives_the_learner_and_the_actors_their_devices(monkeypatch, tmp_path):
+def test_the_launcher_gives_the_learner_and_the_actors_their_devices_and_threads(monkeypatch, tmp_path):
     _FakeProc.started = []
     monkeypatch.setattr(runs.subprocess, "Popen", _FakeProc)
     rc = runs.launch(["--preset", "tiny"], str(tmp_path / "run"), 2, "r", device="cuda:1", actor_device="cpu",
-                     log=lambda s: None, progress=False)
+                     log=lambda s: None, progress=False, learner_threads=1)
     assert rc == 0
     learner = [a for a in _FakeProc.started if "learner" in a]
     actors = [a for a in _FakeProc.started if "actor" in a]
     assert len(learner) == 1 and len(actors) == 2
     assert learner[0][learner[0].index("--device") + 1] == "cuda:1"
     assert all(a[a.index("--device") + 1] == "cpu" for a in actors)
+    assert learner[0][learner[0].index("--threads") + 1] == "1"
 
 
 def test_learner_capacity_worked_by_hand():
