@@ -72,6 +72,7 @@ class LearnerCore:
         self.metrics_rows = 0  # lines of metrics.jsonl this run has written (a checkpoint keeps the count)
         self.on_row = None  # called with every metrics row (live dashboards)
         self.on_event = None  # called with a line of text at each checkpoint (live dashboards)
+        self.on_stage = None  # called with the new stage's name (the learner process sets its torch threads)
         self.actors_alive = 0  # set by the worker that watches liveliness; reported in the rows
         self.steps_by_actor: dict[str, int] = defaultdict(int)  # env steps received from each actor since a row
         self._t_stage = time.time()
@@ -417,6 +418,8 @@ class LearnerCore:
         self.log(f"stage {self.stage} -> {stage} after {time.time() - self._t_stage:.0f} s")
         self.stage = stage
         self._t_stage = time.time()
+        if self.on_stage is not None:
+            self.on_stage(stage)
         self.episodes, self.partial = [], {}
         self.unfinished_bytes = sum(_nbytes(f) for parts in self.walk_parts.values() for f in parts)
         self.save_checkpoint(tag=f"stage_{stage}")

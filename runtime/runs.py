@@ -13,6 +13,8 @@ import sys
 import threading
 import time
 
+import torch
+
 from selfnav.actors.core import ActorCore
 from selfnav.agent.config import Config
 from selfnav.dashboards.live import LiveView
@@ -199,7 +201,9 @@ def run_debug(cfg: Config, house, out: str, n_actors: int = 1, seed: int = 0, re
 
 def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int = 0, resume: bool = False,
                 progress: bool = True, settings: ZenohSettings | None = None, init=None, rerun: str | None = None,
-                device="cpu"):
+                device="cpu", ppo_threads: int | None = None):
+    """The learner process. ppo_threads: torch threads while the PPO stages run (None: as set for R), for a learner
+    that shares its cores with actors then (R trains while the actors wait)."""
     prepare_run_folder(out, cfg, house, resume)
     log = make_log(out)
     settings = settings or ZenohSettings(listen=[listen])
@@ -210,6 +214,9 @@ def run_learner(cfg: Config, house, out: str, run: str, listen: str, seed: int =
             raise AddressInUse(f"cannot listen on {settings.listen}: the address is in use") from None
         raise
     core = _learner_core(cfg, out, run, seed, resume, log, init, device)
+    if ppo_threads is not None:
+        core.on_stage = stage_threads(torch.get_num_threads(), ppo_threads)
+        core.on_stage(core.stage)
     live = _live(rerun, run, "learner")
     if live is not None:
         log = _with_events(core, log, live)
@@ -326,6 +333,23 @@ def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout:
     return learner.poll() is None
 
 
+def ppo_threads(learner_threads: int, n_actors: int, cores: int | None = None) -> int:
+    """The learner's torch threads during the PPO stages when n_actors (one thread each) share this machine's cores:
+    the cores the actors leave, at least 1, at most learner_threads. (R trains while the actors wait, so stage 1
+    keeps learner_threads.) On 2 cores with 2 actors: 1 thread, the exploration stage 1.19x faster than with 2
+    (docs/results/throughput_cpu_h2/)."""
+    cores = cores or os.cpu_count() or 1
+    return max(1, min(learner_threads, cores - n_actors))
+
+
+def stage_threads(rnet_threads: int, ppo_threads: int):
+    """A LearnerCore.on_stage hook: this process's torch threads follow the stage (rnet_threads for R, ppo_threads
+    for the PPO stages)."""
+    def on_stage(stage: str) -> None:
+        torch.set_num_threads(rnet_threads if stage == "rnet" else ppo_threads)
+    return on_stage
+
+
 def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str | None = None,
            resume: bool = False, max_restarts: int = 10, log=None, progress: bool = True, init=None,
            rerun: str | None = None, seed: int = 0, auth: str | None = None,
@@ -335,7 +359,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
     Ctrl-C or SIGTERM. cfg_args are the shared --preset/--house/... arguments; `seed` seeds the learner and, through
     `actor_seed`, every actor; `auth` is a credentials file for all of them (default: a fresh secret in
     OUT/auth.txt, kept on resume); device, actor_device: the learner's and the actors' --device; learner_threads: the
-    learner's torch threads (each actor uses 1). Returns the
+    learner's torch threads for R (each actor uses 1; see ppo_threads for the PPO stages). Returns the
     learner's exit code, or EXIT_STOPPED when Ctrl-C or SIGTERM stopped the run."""
     chosen = endpoint is None
     check_fresh(out, resume)
@@ -351,7 +375,8 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
 
     def start_learner(endpoint: str) -> subprocess.Popen:
         return subprocess.Popen(py + ["learner", *cfg_args, "--out", out, "--run", run, "--listen", endpoint, "--seed",
-                                      str(seed), "--device", device, "--threads", str(learner_threads)]
+                                      str(seed), "--device", device, "--threads", str(learner_threads),
+                                      "--ppo-threads", str(ppo_threads(learner_threads, n_actors))]
                                 + (["--resume"] if resume else [])
                                 + ([] if progress else ["--no-progress"])
                                 + (["--init-from", init[0], "--init-stage", init[1]] if init else [])

@@ -95,6 +95,17 @@ def cmd_bench_agent(a) -> int:
     return 0
 
 
+def _at_least_one(text: str) -> int:
+    """argparse type of a count such as torch threads: a whole number >= 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, got {text!r}")
+    return n
+
+
 def _cfg_args(p: argparse.ArgumentParser):
     p.add_argument("--preset", default="cpu", choices=PRESETS, help="config preset (default cpu)")
     p.add_argument("--house", default="0", help="house seed or spec JSON path (default 0)")
@@ -247,7 +258,7 @@ def cmd_learner(a) -> int:
     try:
         core = run_learner(_config(a), a.house, a.out, a.run, a.listen, seed=a.seed, resume=a.resume,
                            progress=not a.no_progress, init=_init(a), settings=settings, rerun=a.rerun,
-                           device=_devices(a)[0])
+                           device=_devices(a)[0], ppo_threads=a.ppo_threads)
     except AddressInUse as e:
         print(f"selfnav learner: {e}", file=sys.stderr)
         return EXIT_ADDRESS_IN_USE
@@ -481,7 +492,7 @@ def build_parser() -> argparse.ArgumentParser:
     rt.add_argument("--out", required=True, help="run folder (config, weights, checkpoints, history)")
     rt.add_argument("--seed", type=int, default=0)
     rt.add_argument("--resume", action="store_true", help="continue from the folder's last epoch checkpoint")
-    rt.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
+    rt.add_argument("--threads", type=_at_least_one, default=2, help="torch CPU threads (default 2)")
     rt.add_argument("--from-mcap", nargs="+", default=None, metavar="FILE",
                     help="train on the random walks recorded in these wire recordings (`selfnav record` during stage "
                     "1) instead of walking the house; a truncated file gives what came before it")
@@ -490,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
     rv.add_argument("run", help="a folder written by `selfnav rnet train`, or a `selfnav train` run past stage 1")
     rv.add_argument("--seed", type=int, default=12345, help="seed of the fresh walks (default 12345)")
     rv.add_argument("--json", action="store_true", help="print JSON")
-    rv.add_argument("--threads", type=int, default=2)
+    rv.add_argument("--threads", type=_at_least_one, default=2)
     rv.set_defaults(fn=cmd_rnet_eval)
 
     tr = sub.add_parser("train", help="train the three stages: a learner and N actors over Zenoh on this machine, "
@@ -504,7 +515,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--resume", action="store_true", help="continue from the run folder's latest checkpoint")
     tr.add_argument("--seed", type=int, default=0, help="run seed: the learner's, and the actors' through it "
                     "(default 0)")
-    tr.add_argument("--threads", type=int, default=2, help="the learner's torch threads: its process's (zenoh) or this "
+    tr.add_argument("--threads", type=_at_least_one, default=2, help="the learner's torch threads: its process's (zenoh) or this "
                     "process's (debug) (default 2)")
     tr.add_argument("--max-restarts", type=int, default=10, metavar="N",
                     help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
@@ -535,7 +546,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="peer (default when listening) or client (default with --listen none: via a router)")
     le.add_argument("--resume", action="store_true")
     le.add_argument("--seed", type=int, default=0)
-    le.add_argument("--threads", type=int, default=2, help="torch threads (default 2: R trains while actors wait)")
+    le.add_argument("--threads", type=_at_least_one, default=2, help="torch threads (default 2: R trains while actors wait)")
+    le.add_argument("--ppo-threads", type=_at_least_one, default=None, metavar="N",
+                    help="torch threads during the PPO stages, when actors on the same cores are collecting "
+                    "(default: --threads)")
     le.add_argument("--no-progress", action="store_true")
     _device_arg(le, "auto", "the learner (R training, PPO updates)")
     _auth_arg(le)
@@ -573,7 +587,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="evaluate this checkpoint's policies (e.g. RUN/checkpoints/curve_00020.pt) instead of the final "
                     "ones; the result goes to RUN/eval_<name>.json")
     ev.add_argument("--seed", type=int, default=0)
-    ev.add_argument("--threads", type=int, default=2)
+    ev.add_argument("--threads", type=_at_least_one, default=2)
     ev.add_argument("--json", action="store_true")
     ev.add_argument("--rerun", default=None, metavar="TARGET",
                     help="record every goal (views, goal view, path, result) to FILE.rrd or a rerun+http:// viewer")
@@ -587,7 +601,7 @@ def build_parser() -> argparse.ArgumentParser:
     gr.add_argument("run", help="a run folder written by `selfnav train`")
     gr.add_argument("--episodes", type=int, default=3, help="exploration episodes from the entrance (default 3)")
     gr.add_argument("--seed", type=int, default=0)
-    gr.add_argument("--threads", type=int, default=1)
+    gr.add_argument("--threads", type=_at_least_one, default=1)
     gr.add_argument("--json", action="store_true", help="print JSON (every episode and the means)")
     gr.set_defaults(fn=cmd_graph)
 
@@ -605,7 +619,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override one config field for every method (repeatable)")
     rp.add_argument("--report-only", action="store_true", help="train and evaluate nothing: write the report of the "
                     "house/seed pairs already evaluated in full (for a reproduction still running or stopped)")
-    rp.add_argument("--threads", type=int, default=2, help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
+    rp.add_argument("--threads", type=_at_least_one, default=2, help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
     rp.set_defaults(fn=cmd_reproduce)
 
     db = sub.add_parser("dashboard", help="a Rerun recording of a run: training curves, the map, one episode of "
@@ -645,7 +659,7 @@ def build_parser() -> argparse.ArgumentParser:
     be.set_defaults(fn=cmd_bench_env)
     ba = bench.add_parser("agent", help="actor step (g, novelty at 100/500 entries, policy) and PPO throughput")
     ba.add_argument("--presets", default="tiny,cpu,paper", help="comma-separated presets (default tiny,cpu,paper)")
-    ba.add_argument("--threads", type=int, default=1, help="torch threads (an actor uses 1; default 1)")
+    ba.add_argument("--threads", type=_at_least_one, default=1, help="torch threads (an actor uses 1; default 1)")
     ba.add_argument("--json", action="store_true")
     ba.set_defaults(fn=cmd_bench_agent)
     bk = bench.add_parser("soak", help="a training run held for M minutes: memory of every process, steps/s and "

@@ -92,6 +92,7 @@ def test_the_launcher_gives_the_learner_and_the_actors_their_devices_and_threads
     assert learner[0][learner[0].index("--device") + 1] == "cuda:1"
     assert all(a[a.index("--device") + 1] == "cpu" for a in actors)
     assert learner[0][learner[0].index("--threads") + 1] == "1"
+    assert learner[0][learner[0].index("--ppo-threads") + 1] == str(runs.ppo_threads(1, 2))
 
 
 def test_learner_capacity_worked_by_hand():

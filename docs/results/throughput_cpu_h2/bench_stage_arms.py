@@ -1,0 +1,55 @@
+"""The exploration stage end to end under different splits of the 2 cores (session 9).
+
+`python docs/results/throughput_cpu_h2/bench_stage_arms.py [updates] [arm ...]` (nothing else running) trains the
+exploration stage of the cpu preset on house 2 for `updates` PPO updates (default 25) from the R of
+runs/enc_paper_h2, once per arm, and prints each arm's env steps/s between its 5th and last update (collection and
+PPO together) and the median update time. The arms differ in actors, envs per actor, the learner's torch threads,
+episodes per batch and the OpenMP wait policy; runs go to runs/arms_<name>.
+"""
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+ARMS = {  # name: (actors, envs per actor, learner threads, episodes per batch, OMP_WAIT_POLICY)
+    "2x2_t2": (2, 2, 2, 4, None),  # the cpu preset as it runs today
+    "2x2_t1": (2, 2, 1, 4, None),
+    "2x2_t2_passive": (2, 2, 2, 4, "PASSIVE"),
+    "1x4_t2": (1, 4, 2, 4, None),
+    "1x4_t1": (1, 4, 1, 4, None),
+    "2x4_t1_b8": (2, 4, 1, 8, None),
+}
+
+
+def run_arm(name: str, updates: int) -> dict:
+    actors, envs, threads, batch, policy = ARMS[name]
+    out = f"runs/arms_{name}"
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    if policy:
+        env["OMP_WAIT_POLICY"] = policy
+    cmd = [sys.executable, "-m", "selfnav", "train", "--preset", "cpu", "--house", "2", "--actors", str(actors),
+           "--threads", str(threads), "--out", out, "--no-progress",
+           "--init-from", "runs/enc_paper_h2/checkpoints/final.pt", "--init-stage", "explore",
+           "--set", f"stages.explore_updates={updates}", "--set", "stages.navigate_updates=0",
+           "--set", f"runtime.envs_per_actor={envs}", "--set", f"ppo.episodes_per_batch={batch}"]
+    subprocess.run(["rm", "-rf", out], check=True)
+    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(os.path.join(out, "metrics.jsonl")) as f:
+        rows = [json.loads(line) for line in f if '"stage": "explore"' in line]
+    a, b = rows[4], rows[-1]
+    return {"arm": name, "actors": actors, "envs_per_actor": envs, "learner_threads": threads,
+            "episodes_per_batch": batch, "omp_wait_policy": policy or "unset", "updates": len(rows),
+            "steps_per_s": round((b["env_steps"] - a["env_steps"]) / (b["time"] - a["time"]), 1),
+            "update_s_median": round(statistics.median(r["time/update_s"] for r in rows[4:]), 2),
+            "policy_lag_mean": round(statistics.mean(r["policy_lag"] for r in rows[4:]), 2)}
+
+
+def main() -> None:
+    updates = int(sys.argv[1]) if len(sys.argv) > 1 else 25
+    for name in sys.argv[2:] or list(ARMS):
+        print(json.dumps(run_arm(name, updates)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
