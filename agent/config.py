@@ -135,6 +135,19 @@ class PPOConfig:
     """Optimiser steps of linear learning-rate warm-up."""
     max_policy_lag: int = 2
     """Steps collected by a policy more than this many versions old are masked out of the loss."""
+    navigate_lr: float | None = None
+    """The navigation stage's learning rate (None: lr, the paper's one value for both stages). A deviation for
+    presets whose navigation budget is far below the paper's; the cpu preset's value says what measured it."""
+    navigate_clip: float | None = None
+    """The navigation stage's PPO clipping (None: clip, as the paper)."""
+
+    def for_stage(self, stage: str) -> "PPOConfig":
+        """These settings as `stage`'s PPO uses them: the navigation stage takes navigate_lr and navigate_clip
+        where they are set."""
+        if stage != "navigate":
+            return self
+        return dataclasses.replace(self, lr=self.lr if self.navigate_lr is None else self.navigate_lr,
+                                   clip=self.clip if self.navigate_clip is None else self.navigate_clip)
 
 
 @dataclass
@@ -251,6 +264,14 @@ class Config:
             errs.append(f"ppo.minibatches must be in 1..episodes_per_batch, got {pp.minibatches}")
         if not 0 < pp.gamma <= 1 or not 0 <= pp.gae_lambda <= 1:
             errs.append("ppo.gamma must be in (0, 1] and ppo.gae_lambda in [0, 1]")
+        for name in ("lr", "navigate_lr"):
+            v = getattr(pp, name)
+            if v is not None and not v >= 0:
+                errs.append(f"ppo.{name} must be at least 0, got {v}")
+        for name in ("clip", "navigate_clip"):
+            v = getattr(pp, name)
+            if v is not None and not 0 < v < 1:
+                errs.append(f"ppo.{name} must be in (0, 1), got {v}")
         st = self.stages
         if st.explore_policy not in ("smb", "nomem"):
             errs.append(f"stages.explore_policy must be smb or nomem, got {st.explore_policy!r}")

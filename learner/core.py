@@ -56,7 +56,7 @@ class LearnerCore:
         self.models = {k: m.to(self.device) for k, m in build_models(cfg).items()}
         self.opt = {}
         for name in ("explore", "navigate"):
-            self.opt[name] = make_optimizer(self.models[name].parameters(), cfg.ppo)
+            self.opt[name] = make_optimizer(self.models[name].parameters(), cfg.ppo.for_stage(name))
         self.stage = "rnet"
         self.paused = False
         self.should_stop = lambda: False
@@ -262,7 +262,7 @@ class LearnerCore:
             self.save_curve_snapshot()  # the policy before any navigation update
         before = copy.deepcopy((self.models[name].state_dict(), opt.state_dict(), sched.state_dict()))
         t0 = time.perf_counter()
-        stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo)
+        stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo.for_stage(name))
         update_s = time.perf_counter() - t0
         if not _finite(self.models[name]):  # never published, never checkpointed: back to the weights before it
             self.models[name].load_state_dict(before[0])

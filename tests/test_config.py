@@ -13,6 +13,7 @@ def test_presets_valid_and_round_trip():
     assert (p.env.width, p.env.height, p.rnet.k, p.rnet.batch, p.rnet.lr) == (160, 120, 5, 128, 0.1)
     assert (p.ppo.clip, p.ppo.entropy_coef, p.ppo.epochs, p.ppo.episodes_per_batch, p.ppo.lr) == (0.1, 0.01, 4, 16,
                                                                                                      1e-4)
+    assert p.ppo.for_stage("navigate") == p.ppo  # the paper: one lr and one clip for both stages
 
 
 def test_invalid_config_lists_every_problem():
@@ -56,3 +57,21 @@ def test_actor_seed_auto_draws_a_fresh_seed_and_a_bad_one_is_named():
     assert len(seeds) > 15 and all(0 <= s < 2**31 for s in seeds)
     with pytest.raises(SystemExit, match="--seed must be an integer or 'auto', got 'x1'"):
         actor_seed_arg("x1")
+
+
+def test_the_navigation_stage_takes_its_own_lr_and_clip_where_set(tmp_path):
+    from selfnav.learner.core import LearnerCore
+
+    cfg = preset("tiny")
+    cfg.ppo.lr, cfg.ppo.clip, cfg.ppo.navigate_lr, cfg.ppo.navigate_clip = 1e-4, 0.1, 3e-4, 0.2
+    assert (cfg.ppo.for_stage("explore").lr, cfg.ppo.for_stage("explore").clip) == (1e-4, 0.1)
+    assert (cfg.ppo.for_stage("navigate").lr, cfg.ppo.for_stage("navigate").clip) == (3e-4, 0.2)
+    cfg.ppo.warmup_steps = 1  # the optimisers' lr is the full lr from the first step
+    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    assert [core.opt[n][0].param_groups[0]["lr"] for n in ("explore", "navigate")] == [1e-4, 3e-4]
+    d = cfg.to_dict()
+    d["ppo"]["navigate_clip"], d["ppo"]["navigate_lr"] = 1.5, -1
+    with pytest.raises(ValueError) as e:
+        Config.from_dict(d)
+    assert "ppo.navigate_clip must be in (0, 1), got 1.5" in str(e.value)
+    assert "ppo.navigate_lr must be at least 0, got -1" in str(e.value)
