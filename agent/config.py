@@ -341,7 +341,11 @@ def preset(name: str) -> Config:
                             sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
-            ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2, warmup_steps=30),
+            # navigation at 3x the paper's lr and 2x its clip: 50 updates at its 1e-4 / 0.1 moved the policy by a KL of
+            # ~0.002 per update; SPL on house 2, one run each: Supervised 19.5 / 13.8 against 13.9, Ours-dense 18.8
+            # against 17.0 / 11.9, within the errors (docs/results/nav_dev_h2/)
+            ppo=PPOConfig(episodes_per_batch=4, episode_len=300, minibatches=2, warmup_steps=30, navigate_lr=3e-4,
+                          navigate_clip=0.2),
             stages=StageConfig(explore_updates=100, navigate_updates=50, nav_explore_steps=300, nav_steps=300,
                                eval_goals=100, curve_every=10, curve_goals=10),
         ).validate()
