@@ -299,7 +299,8 @@ def _lr0(cfg, epochs=1, minibatches=1):
     return cfg
 
 
-def test_update_statistics_are_means_over_steps_and_report_the_rate():
+def _scored_batch():
+    """The tiny preset at lr 0, a fresh exploration policy and a batch whose logp and values are that policy's."""
     cfg = _lr0(preset("tiny"))
     torch.manual_seed(0)
     pol = make_policy("explore", cfg, mem_dim=8).eval()
@@ -307,6 +308,11 @@ def test_update_statistics_are_means_over_steps_and_report_the_rate():
     with torch.no_grad():
         logits, values = policy_forward(pol, b)
         b["logp"], b["values"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"]), values
+    return cfg, pol, b
+
+
+def test_update_statistics_are_means_over_steps_and_report_the_rate():
+    cfg, pol, b = _scored_batch()
     opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
     one = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
     cfg = _lr0(cfg, epochs=3)
@@ -352,14 +358,7 @@ def test_minibatches_follow_the_given_generator():
 
 
 def test_update_reports_the_gradient_norm_before_clipping():
-    cfg = _lr0(preset("tiny"))
-    torch.manual_seed(0)
-    pol = make_policy("explore", cfg, mem_dim=8).eval()
-    b = _batch(cfg)
-    with torch.no_grad():
-        logits, values = policy_forward(pol, b)
-        b["logp"], b["values"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"]), values
-    cfg.ppo.minibatches, cfg.ppo.epochs = 1, 1
+    cfg, pol, b = _scored_batch()
     opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
     # the norm of the one step's whole gradient, taken by hand
     adv, ret = gae(b["rewards"], b["values"], b["dones"], b["last_value"], cfg.ppo.gamma, cfg.ppo.gae_lambda)
