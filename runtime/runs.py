@@ -338,7 +338,8 @@ def ppo_threads(learner_threads: int, n_actors: int, cores: int | None = None) -
     the cores the actors leave, at least 1, at most learner_threads. (R trains while the actors wait, so stage 1
     keeps learner_threads.) On 2 cores with 2 actors: 1 thread, the exploration stage 1.19x faster than with 2
     (docs/results/throughput_cpu_h2/)."""
-    cores = cores or os.cpu_count() or 1
+    if cores is None:  # the cores this process may run on (a container's or taskset's), else all of them
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     return max(1, min(learner_threads, cores - n_actors))
 
 
