@@ -32,6 +32,7 @@ services:
     command: ["learner", "--preset", "${PRESET:-cpu}", "--house", "${HOUSE:-0}", "--run", "${RUN:-compose}",
               "--out", "/runs/${RUN:-compose}", "--listen", "none", "--connect", "tcp/router:7447", "--resume",
               "--device", "${LEARNER_DEVICE:-auto}", "--no-progress", "--auth", "/auth/auth.txt",
+              "--threads", "${LEARNER_THREADS:-2}", "--ppo-threads", "${LEARNER_PPO_THREADS:-2}",
               "--rerun", "${DASHBOARD_URL:-rerun+http://dashboard:9876/proxy}"]
     volumes:
       - ${AUTH_FILE:-./auth.txt}:/auth/auth.txt:ro
