@@ -515,8 +515,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--resume", action="store_true", help="continue from the run folder's latest checkpoint")
     tr.add_argument("--seed", type=int, default=0, help="run seed: the learner's, and the actors' through it "
                     "(default 0)")
-    tr.add_argument("--threads", type=_at_least_one, default=2, help="the learner's torch threads: its process's (zenoh) or this "
-                    "process's (debug) (default 2)")
+    tr.add_argument("--threads", type=_at_least_one, default=2,
+                    help="the learner's torch threads: its process's (zenoh) or this process's (debug) (default 2)")
     tr.add_argument("--max-restarts", type=int, default=10, metavar="N",
                     help="restarts of each crashed actor before the run stops with exit code 3; an actor that ran 10 "
                     "minutes before crashing has its budget back (default 10)")
@@ -546,7 +546,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="peer (default when listening) or client (default with --listen none: via a router)")
     le.add_argument("--resume", action="store_true")
     le.add_argument("--seed", type=int, default=0)
-    le.add_argument("--threads", type=_at_least_one, default=2, help="torch threads (default 2: R trains while actors wait)")
+    le.add_argument("--threads", type=_at_least_one, default=2,
+                    help="torch threads (default 2: R trains while actors wait)")
     le.add_argument("--ppo-threads", type=_at_least_one, default=None, metavar="N",
                     help="torch threads during the PPO stages, when actors on the same cores are collecting "
                     "(default: --threads)")
@@ -619,7 +620,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override one config field for every method (repeatable)")
     rp.add_argument("--report-only", action="store_true", help="train and evaluate nothing: write the report of the "
                     "house/seed pairs already evaluated in full (for a reproduction still running or stopped)")
-    rp.add_argument("--threads", type=_at_least_one, default=2, help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
+    rp.add_argument("--threads", type=_at_least_one, default=2,
+                    help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
     rp.set_defaults(fn=cmd_reproduce)
 
     db = sub.add_parser("dashboard", help="a Rerun recording of a run: training curves, the map, one episode of "

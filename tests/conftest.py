@@ -4,9 +4,25 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import time  # noqa: E402
 
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+from selfnav.agent.config import preset  # noqa: E402
+from selfnav.learner.core import LearnerCore  # noqa: E402
 from selfnav.sim.houses import HouseSpec, Material, Pose, Room, Solid  # noqa: E402
+
+
+def core_with_walks(tmp_path, sampler="groups", log=lambda s: None) -> LearnerCore:
+    """A tiny-preset learner holding random walks of noise, its actors told to stop walking: its next step trains
+    R (with rnet.sampler = sampler)."""
+    cfg = preset("tiny")
+    cfg.rnet.sampler = sampler
+    core = LearnerCore(cfg, "r", str(tmp_path), log=log)
+    rng = np.random.default_rng(0)
+    e, r = cfg.env, cfg.rnet
+    core.walks = [rng.integers(0, 256, (r.walk_len, e.height, e.width, 3), dtype=np.uint8) for _ in range(r.n_walks)]
+    core.paused = True  # the actors were told to stop walking: the next step trains R
+    return core
 
 
 def hand_plan(door=(1.0, 2.0), with_wall=True) -> HouseSpec:

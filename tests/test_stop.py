@@ -3,25 +3,12 @@ minutes later when the training ends (compose's 10 s stop grace would kill it fi
 
 import threading
 
-import numpy as np
 import pytest
 import torch
 
-from selfnav.agent.config import preset
-from selfnav.learner.core import LearnerCore
 from selfnav.protocol.transport import InProcBus, InProcTransport
 from selfnav.runtime.workers import LearnerWorker
-
-
-def _core_with_walks(tmp_path, sampler, log):
-    cfg = preset("tiny")
-    cfg.rnet.sampler = sampler
-    core = LearnerCore(cfg, "r", str(tmp_path), log=log)
-    rng = np.random.default_rng(0)
-    e, r = cfg.env, cfg.rnet
-    core.walks = [rng.integers(0, 256, (r.walk_len, e.height, e.width, 3), dtype=np.uint8) for _ in range(r.n_walks)]
-    core.paused = True  # the actors were told to stop walking: the next step trains R
-    return core
+from tests.conftest import core_with_walks
 
 
 def _weights(core):
@@ -31,7 +18,7 @@ def _weights(core):
 @pytest.mark.parametrize("sampler", ["groups", "pairs"])
 def test_stage_one_stops_between_sgd_steps_and_leaves_r_untrained(tmp_path, sampler):
     lines = []
-    core = _core_with_walks(tmp_path, sampler, lines.append)
+    core = core_with_walks(tmp_path, sampler, lines.append)
     before = _weights(core)
     asked = []
     core.should_stop = lambda: asked.append(1) or len(asked) > 3  # three SGD steps, then a stop
@@ -44,7 +31,7 @@ def test_stage_one_stops_between_sgd_steps_and_leaves_r_untrained(tmp_path, samp
 
 
 def test_without_a_stop_stage_one_trains_and_the_explore_stage_begins(tmp_path):
-    core = _core_with_walks(tmp_path, "groups", lambda s: None)
+    core = core_with_walks(tmp_path, "groups", lambda s: None)
     before = _weights(core)
     msgs = core.step()
     assert core.stage == "explore" and {m.type for m in msgs} == {"weights", "control"}
@@ -61,7 +48,7 @@ def test_the_learner_worker_returns_when_its_stop_event_is_set_during_r_training
         if "training R on" in s:  # the stop arrives just as R's training starts
             stop.set()
 
-    core = _core_with_walks(tmp_path, "groups", log)
+    core = core_with_walks(tmp_path, "groups", log)
     worker = LearnerWorker(InProcTransport(InProcBus()), core, log=log)
     worker.run(stop)  # returns: without the stop check it would first train every epoch and start exploring
     assert core.stage == "rnet"

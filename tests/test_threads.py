@@ -2,14 +2,12 @@
 PPO stages run (two 2-thread torch processes on 2 cores each run at a few percent of their speed alone:
 docs/results/throughput_cpu_h2/bench_threads.py)."""
 
-import numpy as np
 import pytest
 import torch
 
-from selfnav.agent.config import preset
 from selfnav.cli import main
-from selfnav.learner.core import LearnerCore
 from selfnav.runtime import runs
+from tests.conftest import core_with_walks
 
 
 def test_ppo_threads_are_the_cores_the_actors_leave():
@@ -22,12 +20,7 @@ def test_ppo_threads_are_the_cores_the_actors_leave():
 
 
 def test_the_threads_follow_the_stage_when_r_is_trained(tmp_path):
-    cfg = preset("tiny")
-    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
-    rng = np.random.default_rng(0)
-    e, r = cfg.env, cfg.rnet
-    core.walks = [rng.integers(0, 256, (r.walk_len, e.height, e.width, 3), dtype=np.uint8) for _ in range(r.n_walks)]
-    core.paused = True  # the actors were told to stop walking: the next step trains R
+    core = core_with_walks(tmp_path)
     before = torch.get_num_threads()
     seen = []
     try:

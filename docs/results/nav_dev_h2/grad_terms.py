@@ -62,7 +62,8 @@ def main() -> None:
             dist = torch.distributions.Categorical(logits=logits)
             L = ppo_loss(dist.log_prob(mb["actions"]), mb["logp"], mb["adv"], value, mb["ret"], dist.entropy(),
                          mb["valid"], pp.clip, pp.value_coef, pp.entropy_coef)
-            gp, gv, ge = grads(policy, L.policy), grads(policy, pp.value_coef * L.value), grads(policy, -pp.entropy_coef * L.entropy)
+            gp, gv = grads(policy, L.policy), grads(policy, pp.value_coef * L.value)
+            ge = grads(policy, -pp.entropy_coef * L.entropy)
             total = float((gp + gv + ge).norm())
             rows.append({"batch": b, "policy": float(gp.norm()), "value": float(gv.norm()), "entropy": float(ge.norm()),
                          "cos_policy_value": float(torch.nn.functional.cosine_similarity(gp, gv, dim=0)),
