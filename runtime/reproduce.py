@@ -12,7 +12,10 @@ that the stage they differ in is compared on the same footing):
     sptm                ours' R; a locomotion network trained on random walks; graph from random exploration
     random              uniformly random actions (no training)
 
-Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again.
+Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again; a house
+and seed with every method evaluated is reused without its checkpoints. With an archive (`--archive DIR`,
+`repro_archive`), each finished house and seed's small results are kept in DIR too and given back to an --out that
+lacks them. The evaluations of a house and seed run side by side (`--eval-workers`, `repro_eval`).
 
 With --seeds N, every learned method (and SPTM, whose R is ours') is trained N times with run seeds 0..N-1: seed 0
 in house_<h>/<method>, seed s > 0 in house_<h>/seed_<s>/<method>, all evaluated on the house's one eval set; the
@@ -28,13 +31,13 @@ import json
 import os
 
 from selfnav.agent.config import Config, apply_overrides, preset as make_preset
-from selfnav.evaluation.agents import PolicyAgent, RandomAgent
 from selfnav.evaluation.graph_fidelity import graph_report
 from selfnav.evaluation.report import merge_seeds, write_report
-from selfnav.evaluation.run_eval import evaluate
-from selfnav.evaluation.sptm import load_sptm, train_sptm_job
+from selfnav.evaluation.sptm import train_sptm_job
 from selfnav.evaluation.timing import PartTimer
 from selfnav.learner.rnet_job import eval_job
+from selfnav.runtime.repro_archive import restore_house, save_seed
+from selfnav.runtime.repro_eval import ensure_eval_set, eval_path, run_jobs
 from selfnav.runtime.runs import EXIT_STOPPED, launch, make_log, run_debug
 from selfnav.sim.evalset import EvalSet
 from selfnav.storage.atomic import atomic_write_text
@@ -99,13 +102,20 @@ def _part(name: str, seed: int) -> str:
     return name if seed == 0 else f"{name} (seed {seed})"
 
 
-def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
-                 extra_overrides: list[str], log, timer: PartTimer | None = None, seed: int = 0) -> str:
+def check_config(name: str, base: Config, folder: str) -> str:
+    """The method's run folder in `folder`; StaleRunError if it was made with another config than this command's
+    (reusing or resuming it would mix two configs in one report)."""
     run = os.path.join(folder, name)
     diff = config_mismatch(run, method_config(base, METHODS[name][0]))
-    if diff:  # reusing or resuming it would mix two configs in one report
+    if diff:
         raise StaleRunError(f"{run} was trained with another config; use another --out or remove it:\n  " +
                             "\n  ".join(diff))
+    return run
+
+
+def train_method(name: str, base: Config, preset_name: str, house, folder: str, mode: str, actors: int,
+                 extra_overrides: list[str], log, timer: PartTimer | None = None, seed: int = 0) -> str:
+    run = check_config(name, base, folder)
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
@@ -145,64 +155,54 @@ def check_eval_set(folder: str, base: Config) -> str:
     return es_path
 
 
-def evaluate_house(folder: str, house, base: Config, log, quiet: bool, timer: PartTimer | None = None,
-                   es_path: str | None = None, seed: int = 0) -> dict:
-    """Every method's eval.json in `folder` (made where missing) on the eval set es_path (default folder's);
-    agents draw their actions with `seed`."""
-    es_path = es_path or check_eval_set(folder, base)
-    results = {}
-    for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
-        out = os.path.join(folder, name if name != "random" else "random", "eval.json")
-        if os.path.exists(out):
-            with open(out) as f:
-                results[name] = json.load(f)
-            continue
-        if name == "random":
-            agent, cfg = RandomAgent(seed), base
-        elif name == "sptm":
-            agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt"), seed=seed), base
-        else:
-            agent = PolicyAgent.from_run(os.path.join(folder, name), seed=seed)
-            agent.name, cfg = name, agent.cfg
-        log(f"{_part(name, seed)}: evaluating")
-        # exploration-only runs are measured by coverage alone
-        with timer(_part(f"eval {name}", seed)) if timer else contextlib.nullcontext():
-            res = evaluate(agent, cfg, house, es_path, quiet=quiet, navigate=name in NAV_METHODS)
-        os.makedirs(os.path.dirname(out), exist_ok=True)
-        atomic_write_text(out, json.dumps(res, indent=1))
-        results[name] = res
-    return results
-
-
-CURVE_METHODS = ("ours_dense", "ours_sparse", "supervised_nav")
-
-
-def learning_curves(folder: str, house, base: Config, es_path: str, log, timer: PartTimer | None = None,
-                    seed: int = 0) -> dict:
-    """Per navigation method trained with snapshots (stages.curve_every): SPL and success of each snapshot on the
-    first stages.curve_goals goals of the house's eval set, cached in <method>/curve.json; {method: {update: ...}}."""
+def evaluate_seed(folder: str, house, base: Config, log, timer: PartTimer | None, es_path: str, seed: int = 0,
+                  workers: int = 1) -> tuple[dict, dict]:
+    """Every method's eval.json in `folder` (one house and seed) on the eval set es_path, and the learning curves of
+    the navigation methods trained with snapshots (stages.curve_every): SPL and success of each snapshot on the first
+    stages.curve_goals goals of the eval set, cached in <method>/curve.json. What is missing is made, in `workers`
+    processes (`repro_eval`); agents draw their actions with `seed`. Returns ({method: eval result},
+    {method: {update: {spl, success}}})."""
+    ensure_eval_set(es_path, house, base)  # here, before two workers could both make it
     small = os.path.join(os.path.dirname(es_path), "evalset_curve.npz")
     if not os.path.exists(small):
         EvalSet.load(es_path).head(base.stages.curve_goals).save(small)
-    out = {}
+    methods = sorted(set(NAV_METHODS) | set(EXPLORE_METHODS))
+    evals = [("eval", folder, m) for m in methods if not os.path.exists(eval_path(folder, m))]
+    curves, snaps = _cached_curves(folder), []  # a seed restored from an archive has its curves and no snapshots
     for name in CURVE_METHODS:
-        run = os.path.join(folder, name)
-        snaps = sorted(glob.glob(os.path.join(run, "checkpoints", "curve_*.pt")))
-        if not snaps:
-            continue
-        cache = os.path.join(run, "curve.json")
-        curve = json.load(open(cache)) if os.path.exists(cache) else {}
-        todo = [p for p in snaps if str(_snapshot_update(p)) not in curve]
-        if todo:
-            log(f"{_part(name, seed)}: learning curve, {len(todo)} snapshots")
-            with timer(_part(f"eval {name} curve", seed)) if timer else contextlib.nullcontext():
-                for p in todo:
-                    agent = PolicyAgent.from_run(run, seed=seed, checkpoint=p)
-                    res = evaluate(agent, agent.cfg, house, small, coverage_episodes=1, seed=seed, quiet=True)
-                    curve[str(_snapshot_update(p))] = {"spl": res["spl"], "success": res["success"]}
-                    atomic_write_text(cache, json.dumps(curve, indent=1))
-        out[name] = curve
+        found = sorted(glob.glob(os.path.join(folder, name, "checkpoints", "curve_*.pt")))
+        if found:
+            curves.setdefault(name, {})
+            snaps += [("curve", folder, name, p) for p in found if str(_snapshot_update(p)) not in curves[name]]
+    # longest first: a navigation evaluation takes minutes, a snapshot about one, a coverage-only one seconds
+    jobs = [j for j in evals if j[2] in NAV_METHODS] + snaps + [j for j in evals if j[2] not in NAV_METHODS]
+
+    def done(job, res, seconds):
+        if job[0] == "curve":
+            curves[job[2]][str(_snapshot_update(job[3]))] = res
+            atomic_write_text(os.path.join(folder, job[2], "curve.json"), json.dumps(curves[job[2]], indent=1))
+        log(f"{_part(job[2], seed)}: {'evaluated' if job[0] == 'eval' else os.path.basename(job[3])} "
+            f"in {seconds:.0f} s")
+
+    if jobs:
+        log(f"{_part('evaluating', seed)}: {len(evals)} methods and {len(snaps)} curve snapshots, "
+            f"{min(workers, len(jobs))} at a time")
+        with timer(_part("evaluate", seed)) if timer else contextlib.nullcontext():
+            run_jobs(jobs, workers, done, house=house, base=base, es_path=es_path, curve_es_path=small, seed=seed,
+                     navigate_methods=NAV_METHODS)
+    return load_evals(folder), curves
+
+
+def load_evals(folder: str) -> dict:
+    """{method: eval result} of one house and seed, every method evaluated."""
+    out = {}
+    for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
+        with open(eval_path(folder, name)) as f:
+            out[name] = json.load(f)
     return out
+
+
+CURVE_METHODS = ("ours_dense", "ours_sparse", "supervised_nav")
 
 
 def rnet_quality(folder: str, log, quiet: bool, timer: PartTimer | None = None, seed: int = 0,
@@ -269,10 +269,13 @@ def seed_finished(sf: str) -> bool:
 
 def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", actors: int = 2,
               overrides: list[str] | None = None, quiet: bool = False, seeds: int = 1,
-              report_only: bool = False) -> dict:
+              report_only: bool = False, archive: str | None = None, eval_workers: int = 1) -> dict:
     """Train and evaluate every method of every house and seed (finished parts reused), then write the report.
     report_only: train and evaluate nothing; the report covers the house and seed pairs already evaluated in full
-    (with their cached learning curves and memory graphs), for a reproduction still running or stopped."""
+    (with their cached learning curves and memory graphs), for a reproduction still running or stopped.
+    archive: a folder that keeps each finished house and seed's small results (`repro_archive`) and gives back
+    those `out` lacks, so that a reproduction whose run folders were lost goes on from its finished seeds.
+    eval_workers: evaluations run at once, one torch thread each (`repro_eval`)."""
     if report_only:
         return _report_so_far(preset_name, houses, out, overrides, quiet, seeds)
     os.makedirs(out, exist_ok=True)
@@ -281,28 +284,48 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
+        if archive is not None:
+            restored = restore_house(os.path.join(archive, f"house_{house}"), folder)
+            if restored:
+                log(f"house {house}: {len(restored)} files of finished seeds taken from the archive {archive}")
         timer = PartTimer(os.path.join(folder, "timings.json"))
         es_path = check_eval_set(folder, base)  # before hours of training, not after
         per_seed = []
         for seed in range(seeds):
             sf = seed_folder(folder, seed)
-            for name in METHODS:
-                train_method(name, base, preset_name, house, sf, mode, actors, overrides or [], log, timer, seed)
-            sptm_out = os.path.join(sf, "sptm")
-            if not os.path.exists(os.path.join(sptm_out, "sptm.pt")):
-                log(f"{_part('sptm', seed)}: training the locomotion network")
-                with timer(_part("train sptm", seed)):
-                    train_sptm_job(house, base, os.path.join(sf, "ours_dense", "checkpoints", "stage_explore.pt"),
-                                   sptm_out, seed=seed, quiet=quiet)
-            per_seed.append(evaluate_house(sf, house, base, log, quiet, timer, es_path, seed))
-            curves.setdefault(str(house), []).append(learning_curves(sf, house, base, es_path, log, timer, seed))
+            if seed_finished(sf):  # its checkpoints may be gone (an archive's seed): nothing is trained again
+                for name in METHODS:
+                    check_config(name, base, sf)
+                log(f"{_part(f'house {house}', seed)}: every method evaluated already, reused")
+            else:
+                train_seed(house, base, preset_name, sf, mode, actors, overrides or [], log, timer, seed, quiet)
+            res, seed_curves = evaluate_seed(sf, house, base, log, timer, es_path, seed, eval_workers)
+            per_seed.append(res)
+            curves.setdefault(str(house), []).append(seed_curves)
             rnet.setdefault(str(house), []).append(rnet_quality(sf, log, quiet, timer, seed))
+            if seed == 0:  # measured on seed 0's checkpoints, while they are here
+                graphs[str(house)] = memory_graph(folder, log, timer)
+            if archive is not None:
+                n = len(save_seed(folder, sf, os.path.join(archive, f"house_{house}")))
+                log(f"{_part(f'house {house}', seed)}: {n} result files kept in the archive {archive}")
         all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
-        graphs[str(house)] = memory_graph(folder, log, timer)
         timings[str(house)] = timer.parts
     report = write_report(out, base, all_results, timings, graphs, curves, rnet)
     log(f"report written to {os.path.join(out, 'report.md')}")
     return report
+
+
+def train_seed(house, base: Config, preset_name: str, sf: str, mode: str, actors: int, overrides: list[str], log,
+               timer: PartTimer, seed: int, quiet: bool) -> None:
+    """Every method of one house and seed trained in `sf` (finished runs reused), SPTM's locomotion network too."""
+    for name in METHODS:
+        train_method(name, base, preset_name, house, sf, mode, actors, overrides, log, timer, seed)
+    sptm_out = os.path.join(sf, "sptm")
+    if not os.path.exists(os.path.join(sptm_out, "sptm.pt")):
+        log(f"{_part('sptm', seed)}: training the locomotion network")
+        with timer(_part("train sptm", seed)):
+            train_sptm_job(house, base, os.path.join(sf, "ours_dense", "checkpoints", "stage_explore.pt"),
+                           sptm_out, seed=seed, quiet=quiet)
 
 
 def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
@@ -317,7 +340,7 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
         if not done:
             continue
         es_path = check_eval_set(folder, base)
-        per_seed = [evaluate_house(seed_folder(folder, s), house, base, log, quiet, None, es_path, s) for s in done]
+        per_seed = [load_evals(seed_folder(folder, s)) for s in done]
         all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
         curves[str(house)] = [_cached_curves(seed_folder(folder, s)) for s in done]
         rnet[str(house)] = [q for s in done if (q := rnet_quality(seed_folder(folder, s), log, quiet,

@@ -398,6 +398,8 @@ def cmd_graph(a) -> int:
 def cmd_reproduce(a) -> int:
     import torch
 
+    from selfnav.runtime.repro_archive import ArchiveMismatch
+    from selfnav.runtime.repro_eval import default_workers
     from selfnav.runtime.reproduce import StaleRunError, reproduce
 
     torch.set_num_threads(a.threads)
@@ -406,8 +408,9 @@ def cmd_reproduce(a) -> int:
         raise SystemExit(f"selfnav reproduce: --seeds must be at least 1, got {a.seeds}")
     try:
         rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides, seeds=a.seeds,
-                        report_only=a.report_only)
-    except StaleRunError as e:
+                        report_only=a.report_only, archive=a.archive,
+                        eval_workers=a.eval_workers or default_workers())
+    except (StaleRunError, ArchiveMismatch) as e:
         raise SystemExit(f"selfnav reproduce: {e}")
     print(json.dumps({"out": a.out, "spl_mean": {m: v["mean"] for m, v in rep["table"]["spl"].items()},
                       "coverage_mean": {m: v["mean"] for m, v in rep["coverage_m2"].items()}}, indent=1))
@@ -621,7 +624,13 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--report-only", action="store_true", help="train and evaluate nothing: write the report of the "
                     "house/seed pairs already evaluated in full (for a reproduction still running or stopped)")
     rp.add_argument("--threads", type=_at_least_one, default=2,
-                    help="torch CPU threads of this process: evaluations, SPTM, debug-mode training (default 2)")
+                    help="torch CPU threads of this process: SPTM, debug-mode training (default 2)")
+    rp.add_argument("--eval-workers", type=_at_least_one, default=None, metavar="N",
+                    help="evaluations run at once, in processes of one torch thread each (default: one per core)")
+    rp.add_argument("--archive", metavar="DIR", default=None,
+                    help="keep each finished house and seed's small results (evaluations, curves, R's figures, "
+                    "timings) in DIR too, and take from DIR those --out lacks: a reproduction split over sessions "
+                    "or machines goes on from its finished seeds; DIR is itself an --out for --report-only")
     rp.set_defaults(fn=cmd_reproduce)
 
     db = sub.add_parser("dashboard", help="a Rerun recording of a run: training curves, the map, one episode of "

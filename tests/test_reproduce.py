@@ -1,5 +1,7 @@
+import glob
 import json
 import os
+import shutil
 import time
 
 import numpy as np
@@ -34,7 +36,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert all(rep["coverage_se"][m]["1"] is not None for m in EXPLORE_ROWS)
     assert rep["coverage_episodes"] == [2]
     parts = rep["timings_s"]["1"]
-    assert {"train ours_dense", "train sptm", "eval ours_dense", "eval random", "eval memory graph"} <= set(parts)
+    assert {"train ours_dense", "train sptm", "evaluate", "eval memory graph"} <= set(parts)
     g = rep["memory_graph"]["1"]
     assert g["entries"] >= 1 and {"edges", "connected", "spearman", "localisation_m_median"} <= set(g)
     assert all(v > 0 for v in parts.values()) and sum(parts.values()) <= wall  # the parts ran one after another
@@ -92,6 +94,30 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
                                                                       seed1["spl"]]
     assert "train ours_dense (seed 1)" in two["timings_s"]["1"] and two["rnet"]["1"]["seeds"] == 2
     assert "SPL (%) of each seed" in open(os.path.join(out, "report.md")).read()
+    # the archive: each finished seed's small results kept, and a fresh --out goes on from them with no training
+    arch, fresh = str(tmp_path / "archive"), str(tmp_path / "fresh")
+    kept = reproduce("tiny", ["1"], out, mode="debug", actors=1, quiet=True, seeds=2, archive=arch)
+    assert kept["table"] == two["table"]
+    assert not [p for p in glob.glob(os.path.join(arch, "**", "*"), recursive=True) if p.endswith(".pt")]
+    back = reproduce("tiny", ["1"], fresh, mode="debug", actors=1, quiet=True, seeds=2, archive=arch)
+    assert not glob.glob(os.path.join(fresh, "**", "*.pt"), recursive=True)  # nothing trained again
+    assert back["table"] == two["table"] and back["nav_curves"] == two["nav_curves"] and back["rnet"] == two["rnet"]
+    assert back["memory_graph"] == two["memory_graph"] and back["coverage_curves"] == two["coverage_curves"]
+    assert back["timings_s"] == two["timings_s"]
+    assert reproduce("tiny", ["1"], arch, quiet=True, seeds=2, report_only=True)["table"] == two["table"]
+    # the same command with another config is refused on the archive's seeds too
+    with pytest.raises(StaleRunError, match="stages.explore_updates"):
+        reproduce("tiny", ["1"], str(tmp_path / "fresh2"), mode="debug", actors=1, quiet=True, seeds=2,
+                  archive=arch, overrides=["stages.explore_updates=2"])
+    # evaluations in 2 worker processes give the numbers of one after another
+    redo = str(tmp_path / "redo")
+    shutil.copytree(out, redo)
+    for p in glob.glob(os.path.join(redo, "house_1", "**", "eval.json"), recursive=True) + \
+            glob.glob(os.path.join(redo, "house_1", "**", "curve.json"), recursive=True):
+        os.remove(p)
+    par = reproduce("tiny", ["1"], redo, mode="debug", actors=1, quiet=True, seeds=2, eval_workers=2)
+    assert par["table"] == two["table"] and par["nav_curves"] == two["nav_curves"]
+    assert par["coverage_m2"] == two["coverage_m2"] and par["per_goal"] == two["per_goal"]
 
 
 def test_paper_checks_hand_made():

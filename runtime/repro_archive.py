@@ -1,0 +1,111 @@
+"""A reproduction's small results, kept in a second folder as each house and seed finishes (`reproduce --archive`).
+
+One house and seed of every method takes over an hour on 2 cores, so a reproduction of several is often split
+across sessions or machines whose run folders (checkpoints, recordings) do not survive. Once a house and seed is
+evaluated in full, the files its report needs are copied to the archive in the run folder's own layout:
+
+    house_<h>/evalset.npz, evalset_curve.npz, timings.json
+    house_<h>/[seed_<s>/]<method>/eval.json, curve.json, config.json, rnet_eval.json, graph.json (those it has)
+    house_<h>/[seed_<s>/]<method>/metrics.jsonl   only the columns the report plots (see METRIC_COLUMNS)
+
+Before a house is run, what the archive has and the run folder lacks is copied back (timings merged), and a seed
+evaluated in full is then reused without its checkpoints. The archive is itself a folder that `reproduce
+--report-only --out ARCHIVE` writes the report of. It is small enough to commit (tens of KB per house and seed).
+"""
+
+from __future__ import annotations
+
+import filecmp
+import json
+import os
+import shutil
+
+from selfnav.storage.atomic import atomic_write_text
+
+HOUSE_FILES = ("evalset.npz", "evalset_curve.npz")
+RUN_FILES = ("eval.json", "curve.json", "config.json", "rnet_eval.json", "graph.json")
+METRIC_COLUMNS = ("stage", "update", "env_steps")  # and every episode/... and reward/... column
+TIMINGS = "timings.json"
+
+
+class ArchiveMismatch(ValueError):
+    """The archive holds another reproduction's files than the run folder (e.g. another eval set)."""
+
+
+def _metric_row(row: dict) -> dict:
+    return {k: v for k, v in row.items() if k in METRIC_COLUMNS or k.startswith(("episode/", "reward/"))}
+
+
+def _copy_metrics(src: str, dst: str) -> None:
+    with open(src) as f:
+        rows = [json.dumps(_metric_row(json.loads(line))) for line in f if line.strip()]
+    atomic_write_text(dst, "".join(r + "\n" for r in rows))
+
+
+def _merge_timings(archive: str, run: str, dst: str) -> None:
+    """Write to dst the archive's timings with the run folder's on top (its figures win where both have a part)."""
+    merged = {}
+    for path in (archive, run):
+        if os.path.exists(path):
+            with open(path) as f:
+                merged.update(json.load(f))
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    atomic_write_text(dst, json.dumps(merged, indent=1))
+
+
+def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[str]:
+    """Copy one finished house and seed's small results (and the house's eval sets and timings) from the run folder
+    to the archive; the archive's paths written."""
+    written = []
+    for name in HOUSE_FILES:
+        src = os.path.join(house_folder, name)
+        if os.path.exists(src):
+            dst = os.path.join(archive_house, name)
+            os.makedirs(archive_house, exist_ok=True)
+            shutil.copyfile(src, dst)
+            written.append(dst)
+    if os.path.exists(os.path.join(house_folder, TIMINGS)):
+        dst = os.path.join(archive_house, TIMINGS)
+        _merge_timings(dst, os.path.join(house_folder, TIMINGS), dst)
+        written.append(dst)
+    rel = os.path.relpath(seed_folder, house_folder)
+    for method in sorted(os.listdir(seed_folder)):
+        run = os.path.join(seed_folder, method)
+        if not os.path.isdir(run) or method.startswith("seed_"):
+            continue
+        dst_run = os.path.normpath(os.path.join(archive_house, rel, method))
+        for name in RUN_FILES:
+            if os.path.exists(os.path.join(run, name)):
+                os.makedirs(dst_run, exist_ok=True)
+                shutil.copyfile(os.path.join(run, name), os.path.join(dst_run, name))
+                written.append(os.path.join(dst_run, name))
+        if os.path.exists(os.path.join(run, "metrics.jsonl")):
+            os.makedirs(dst_run, exist_ok=True)
+            _copy_metrics(os.path.join(run, "metrics.jsonl"), os.path.join(dst_run, "metrics.jsonl"))
+            written.append(os.path.join(dst_run, "metrics.jsonl"))
+    return written
+
+
+def restore_house(archive_house: str, house_folder: str) -> list[str]:
+    """Copy what the archive has of a house and the run folder lacks into the run folder (timings merged, the run
+    folder's own figures kept); the run folder's paths written. An eval set that differs between the two is an
+    ArchiveMismatch: the seeds of one house must share one."""
+    if not os.path.isdir(archive_house):
+        return []
+    written = []
+    for root, _dirs, files in os.walk(archive_house):
+        for name in sorted(files):
+            src = os.path.join(root, name)
+            dst = os.path.join(house_folder, os.path.relpath(src, archive_house))
+            if name == TIMINGS and root == archive_house:
+                _merge_timings(src, dst, dst)
+                continue
+            if os.path.exists(dst):
+                if name in HOUSE_FILES and not filecmp.cmp(src, dst, shallow=False):
+                    raise ArchiveMismatch(f"{dst} differs from the archive's {src}: they belong to two "
+                                          "reproductions; use another --out or --archive")
+                continue
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            shutil.copyfile(src, dst)
+            written.append(dst)
+    return written
