@@ -57,6 +57,14 @@ def seeded_standard_error(per_seed: list) -> float | None:
     return float(np.hypot(se_items or 0.0, se_seeds))
 
 
+def margin_se(a, b, se_a, se_b, k: float = 1.0) -> float | None:
+    """(a - k b) in units of its standard error (a and b independent); None when a value or an error is missing."""
+    if None in (a, b, se_a, se_b):
+        return None
+    se = float(np.hypot(se_a, k * se_b))
+    return None if se == 0 else (a - k * b) / se
+
+
 def breakdown(success, shortest, walked, buckets=DISTANCE_BUCKETS) -> list[dict]:
     """Success and SPL per bucket of start-goal shortest distance, with the histogram count."""
     s, l, d = np.asarray(success, bool), np.asarray(shortest, float), np.asarray(walked, float)

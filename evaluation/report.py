@@ -10,7 +10,8 @@ import os
 import numpy as np
 
 from selfnav.agent.config import Config
-from selfnav.evaluation.metrics import breakdown, goal_columns, seeded_standard_error, spl_terms
+from selfnav.evaluation.metrics import breakdown, goal_columns, margin_se, seeded_standard_error, spl_terms
+from selfnav.evaluation.targets import scale_targets, targets_markdown
 from selfnav.storage.atomic import atomic_write_text
 
 NAV_ROWS = ("random", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
@@ -78,14 +79,6 @@ def _avg_curve(curves):
     return [float(np.mean([c[i] for c in curves])) for i in range(n)]
 
 
-def _margin(a, b, se_a, se_b, k: float = 1.0):
-    """(a - k b) in units of its standard error (a and b independent); None when a value or an error is missing."""
-    if None in (a, b, se_a, se_b):
-        return None
-    se = float(np.hypot(se_a, k * se_b))
-    return None if se == 0 else (a - k * b) / se
-
-
 def paper_checks(table: dict, coverage: dict, table_se: dict | None = None, coverage_se: dict | None = None
                  ) -> list[dict]:
     """The paper's claims (section 4) checked on the mean SPL and coverage: each with the measured values, whether
@@ -99,7 +92,7 @@ def paper_checks(table: dict, coverage: dict, table_se: dict | None = None, cove
 
     def check(claim, a, b, holds, se_a, se_b, k=1.0):
         checks.append({"claim": claim, "values": [a, b], "holds": None if None in (a, b) else holds(a, b),
-                       "margin_se": _margin(a, b, se_a, se_b, k)})
+                       "margin_se": margin_se(a, b, se_a, se_b, k)})
 
     order = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
     for a, b in zip(order, order[1:]):
@@ -212,6 +205,7 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
               "memory_graph": graphs or {}, "timings_s": timings or {}, "per_goal": breakdown,
               "curve_goals": st.curve_goals, "nav_curves": nav_curves(out, houses, snapshots),
               "rnet": rnet_table(rnet)}
+    report["targets"] = scale_targets(table, coverage, table_se, coverage_se, report["rnet"], timings)
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
     atomic_write_text(os.path.join(out, "report.md"), _markdown(report, figs))
@@ -265,6 +259,8 @@ def _markdown(r: dict, figs: list[str]) -> str:
         margin = "—" if c.get("margin_se") is None else f"{c['margin_se']:+.1f}"
         lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} "
                      f"| {margin} |")
+    if r.get("targets"):
+        lines += ["", *targets_markdown(r["targets"])]
     if r.get("rnet"):
         lines += ["", "## Stage 1: R on fresh random walks (`selfnav rnet eval`)", "",
                   "Temporal pairs are labelled as R was trained (reachable within k steps, or at least gamma k apart); "

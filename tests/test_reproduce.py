@@ -57,6 +57,11 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert q["pair_accuracy"] == saved["temporal"]["pair_accuracy"] and q["seeds"] == 1
     assert q["of_ceiling"] == pytest.approx(q["pair_accuracy"] / saved["temporal"]["label_ceiling"]["pair_accuracy"])
     assert "Stage 1: R on fresh random walks" in md
+    targets = {t["target"]: t for t in rep["targets"]}  # issue 12's targets, on the report's own figures
+    assert targets["R geodesic ROC AUC"]["value"] == q["geodesic_auc"]
+    paper = targets["SPL Ours-dense / Random (the paper's claim)"]["value"]
+    assert paper == (pytest.approx(spl["ours_dense"] / spl["random"]) if spl["random"] else None)
+    assert "## Targets at the cpu scale (issue 12)" in md
     for m in METHODS:
         assert os.path.exists(os.path.join(out, "house_1", m, "checkpoints", "final.pt"))
     # a second run reuses everything: same numbers, no training
