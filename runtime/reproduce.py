@@ -155,6 +155,9 @@ def check_eval_set(folder: str, base: Config) -> str:
     return es_path
 
 
+CURVE_METHODS = ("ours_dense", "ours_sparse", "supervised_nav")
+
+
 def evaluate_seed(folder: str, house, base: Config, log, timer: PartTimer | None, es_path: str, seed: int = 0,
                   workers: int = 1) -> tuple[dict, dict]:
     """Every method's eval.json in `folder` (one house and seed) on the eval set es_path, and the learning curves of
@@ -200,9 +203,6 @@ def load_evals(folder: str) -> dict:
         with open(eval_path(folder, name)) as f:
             out[name] = json.load(f)
     return out
-
-
-CURVE_METHODS = ("ours_dense", "ours_sparse", "supervised_nav")
 
 
 def rnet_quality(folder: str, log, quiet: bool, timer: PartTimer | None = None, seed: int = 0,
