@@ -10,7 +10,8 @@ evaluated in full, the files its report needs are copied to the archive in the r
 
 Before a house is run, what the archive has and the run folder lacks is copied back (timings merged), and a seed
 evaluated in full is then reused without its checkpoints. The archive is itself a folder that `reproduce
---report-only --out ARCHIVE` writes the report of. It is small enough to commit (tens of KB per house and seed).
+--report-only --out ARCHIVE` writes the report of. It is small enough to commit (692 KB for the first seed of a
+house, eval sets included).
 """
 
 from __future__ import annotations
