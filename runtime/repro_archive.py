@@ -58,11 +58,11 @@ def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[s
     """Copy one finished house and seed's small results (and the house's eval sets and timings) from the run folder
     to the archive; the archive's paths written."""
     written = []
+    os.makedirs(archive_house, exist_ok=True)
     for name in HOUSE_FILES:
         src = os.path.join(house_folder, name)
         if os.path.exists(src):
             dst = os.path.join(archive_house, name)
-            os.makedirs(archive_house, exist_ok=True)
             shutil.copyfile(src, dst)
             written.append(dst)
     if os.path.exists(os.path.join(house_folder, TIMINGS)):
@@ -75,15 +75,16 @@ def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[s
         if not os.path.isdir(run) or method.startswith("seed_"):
             continue
         dst_run = os.path.normpath(os.path.join(archive_house, rel, method))
-        for name in RUN_FILES:
-            if os.path.exists(os.path.join(run, name)):
-                os.makedirs(dst_run, exist_ok=True)
-                shutil.copyfile(os.path.join(run, name), os.path.join(dst_run, name))
-                written.append(os.path.join(dst_run, name))
-        if os.path.exists(os.path.join(run, "metrics.jsonl")):
-            os.makedirs(dst_run, exist_ok=True)
-            _copy_metrics(os.path.join(run, "metrics.jsonl"), os.path.join(dst_run, "metrics.jsonl"))
-            written.append(os.path.join(dst_run, "metrics.jsonl"))
+        os.makedirs(dst_run, exist_ok=True)
+        for name in (*RUN_FILES, "metrics.jsonl"):
+            src, dst = os.path.join(run, name), os.path.join(dst_run, name)
+            if not os.path.exists(src):
+                continue
+            if name == "metrics.jsonl":
+                _copy_metrics(src, dst)
+            else:
+                shutil.copyfile(src, dst)
+            written.append(dst)
     return written
 
 

@@ -1,9 +1,10 @@
 """The evaluations of one house and seed of `selfnav reproduce`, run side by side in worker processes.
 
 Every evaluation is independent of the others (its own env, agent and seeds), so they run in a pool of `workers`
-spawned processes of one torch thread each: on 2 cores two at once take about half the time of one after another,
-with the same numbers (the reproduction's evaluations ran on one thread before too). Jobs are handed out longest
-first: the navigation evaluations, then the learning curves' snapshots, then the coverage-only ones.
+spawned processes of one torch thread each, and one at a time on one thread too, so that both give the same numbers
+(`tests/test_reproduce.py`). Whether two at once are faster on 2 cores is not measured cleanly yet
+(docs/results/repro_cpu2_h78/). Jobs are handed out longest first: the navigation evaluations, then the learning
+curves' snapshots, then the coverage-only ones.
 
 A job is a plain tuple (picklable, no open files): ("eval", folder, method) writes <method>/eval.json;
 ("curve", folder, method, snapshot path) returns one snapshot's SPL and success for <method>/curve.json, which only
@@ -73,8 +74,8 @@ def _one_thread():
 
 def run_jobs(jobs: list[tuple], workers: int, done, **context):
     """Run every job (workers > 1: in that many spawned one-thread processes; 1: here on one thread, one after
-    another) and call done(job, result, seconds) in the caller as each one finishes. An error in a job is raised here once the jobs
-    already running have finished (their results are kept)."""
+    another) and call done(job, result, seconds) in the caller as each one finishes. An error in a job is raised
+    here once the jobs already running have finished (their results are kept)."""
     if workers <= 1 or len(jobs) <= 1:
         threads = torch.get_num_threads()
         torch.set_num_threads(1)  # as in a worker: the same numbers either way
@@ -98,7 +99,3 @@ def run_jobs(jobs: list[tuple], workers: int, done, **context):
         if error is not None:
             raise error
 
-
-def default_workers() -> int:
-    """One evaluation per core this process may use."""
-    return max(1, len(os.sched_getaffinity(0)))

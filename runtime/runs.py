@@ -333,13 +333,18 @@ def _wait_listening(learner: subprocess.Popen, out: str, endpoint: str, timeout:
     return learner.poll() is None
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (a container's or taskset's), else all of them."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def ppo_threads(learner_threads: int, n_actors: int, cores: int | None = None) -> int:
     """The learner's torch threads during the PPO stages when n_actors (one thread each) share this machine's cores:
     the cores the actors leave, at least 1, at most learner_threads. (R trains while the actors wait, so stage 1
     keeps learner_threads.) On 2 cores with 2 actors: 1 thread, the exploration stage 1.19x faster than with 2
     (docs/results/throughput_cpu_h2/)."""
-    if cores is None:  # the cores this process may run on (a container's or taskset's), else all of them
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if cores is None:
+        cores = usable_cores()
     return max(1, min(learner_threads, cores - n_actors))
 
 

@@ -399,7 +399,7 @@ def cmd_reproduce(a) -> int:
     import torch
 
     from selfnav.runtime.repro_archive import ArchiveMismatch
-    from selfnav.runtime.repro_eval import default_workers
+    from selfnav.runtime.runs import usable_cores
     from selfnav.runtime.reproduce import StaleRunError, reproduce
 
     torch.set_num_threads(a.threads)
@@ -409,7 +409,7 @@ def cmd_reproduce(a) -> int:
     try:
         rep = reproduce(a.preset, houses, a.out, mode=a.mode, actors=a.actors, overrides=a.overrides, seeds=a.seeds,
                         report_only=a.report_only, archive=a.archive,
-                        eval_workers=a.eval_workers or default_workers())
+                        eval_workers=a.eval_workers or usable_cores())
     except (StaleRunError, ArchiveMismatch) as e:
         raise SystemExit(f"selfnav reproduce: {e}")
     print(json.dumps({"out": a.out, "spl_mean": {m: v["mean"] for m, v in rep["table"]["spl"].items()},
