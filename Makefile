@@ -23,13 +23,14 @@ demo: $(STAMP)
 	$(VENV)/bin/selfnav train --preset quick --house 0 --actors 2 --out runs/demo/train
 
 # The browser test (tests/test_browser.py) needs Debian's chromium and chromium-driver: installed here when
-# missing and this is a root shell with apt; otherwise that test skips, saying why.
+# missing and this is a root shell with apt; otherwise that test skips, saying why. The 15 slowest tests are listed
+# at the end: the whole suite must stay under 15 minutes on CI (2 cores).
 test: $(STAMP)
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
 		{ [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
 		  apt-get install -y -q chromium chromium-driver >/dev/null 2>&1; } || \
 		echo "chromium not installed: tests/test_browser.py will skip"
-	OMP_NUM_THREADS=1 $(PY) -m pytest -q tests
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q --durations=15 tests
 
 # The import-linter contract alone (make test runs it too, in tests/test_layers.py).
 lint: $(STAMP)
