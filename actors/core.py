@@ -21,8 +21,8 @@ import torch
 from selfnav.agent.config import Config
 from selfnav.agent.memory import MemoryStep
 from selfnav.agent.models import build_models, load_arrays
-from selfnav.agent.rewards import (DenseNavTracker, curiosity_reward, ec_reward, oracle_coverage_reward,
-                                   oracle_goal_reward, sparse_nav_reward)
+from selfnav.agent.rewards import (DenseNavTracker, OracleProgress, curiosity_reward, ec_reward,
+                                   oracle_coverage_reward, oracle_goal_reward, sparse_nav_reward)
 from selfnav.agent.step import AgentStep
 from selfnav.protocol.codec import Message
 from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
@@ -70,6 +70,8 @@ class _Truth:
     goal_arrived: bool = False
     """Whether the agent has come within 1 m (geodesic) of the current goal: a goal counts once in
     `oracle_goals_reached`, however long the agent lingers there."""
+    progress: OracleProgress = field(default_factory=OracleProgress)
+    """New minima of the true distance to the current goal (the oracle_progress reward)."""
     path: list = field(default_factory=list)
     """(x, y) of every step of this episode (dashboards)."""
 
@@ -245,7 +247,8 @@ class ActorCore:
         s.obs, info = s.env.reset(seed=int(self.rng.integers(2**31 - 1)))
         s.episode, s.t, s.chunk = self._new_episode(), 0, 0
         self.agent.reset(i)
-        s.truth = _Truth(Coverage(s.env.unwrapped.geometry))
+        s.truth = _Truth(Coverage(s.env.unwrapped.geometry),
+                         progress=OracleProgress(self.cfg.stages.oracle_progress_per_metre))
         s.truth.coverage.visit(s.env.unwrapped.state)
         s.goal = _Goal()
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}
@@ -361,6 +364,7 @@ class ActorCore:
         goal.images.append(view.copy())
         goal.feats.append(feat.clone())
         s.truth.goal_arrived = False
+        s.truth.progress.start(s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state))
         goal.dense.reset()
         if goal.node is not None:
             goal.last_length = memory.graph.shortest_path_length(memory.prev_closest, goal.node)
@@ -394,6 +398,7 @@ class ActorCore:
                 s.goal.last_length = length
             true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
             r[src["oracle_goal"]] = oracle_goal_reward(true_d)
+            r[src["oracle_progress"]] = s.truth.progress(true_d)
             if true_d < 1.0 and not s.truth.goal_arrived:
                 s.truth.goal_arrived = True
                 s.stats["oracle_goals_reached"] += 1

@@ -150,6 +150,10 @@ class PPOConfig:
                                    clip=self.clip if self.navigate_clip is None else self.navigate_clip)
 
 
+NAV_REWARDS = ("sparse_nav", "dense_nav", "oracle_goal", "oracle_progress")
+"""The reward sources (`protocol.schema.REWARD_SOURCES`) a navigation stage may sum."""
+
+
 @dataclass
 class StageConfig:
     explore_updates: int = 300
@@ -168,7 +172,10 @@ class StageConfig:
     """smb (ours) or ff (feed-forward goal-conditioned: the supervised baseline)."""
     navigate_rewards: tuple[str, ...] = ("sparse_nav", "dense_nav")
     """Reward sources summed in the navigation stage: Ours-dense (sparse_nav, dense_nav), Ours-sparse
-    (sparse_nav,) or the supervised baseline (oracle_goal,)."""
+    (sparse_nav,) or the supervised baseline (oracle_goal,). oracle_progress adds a dense oracle reward to the
+    supervised baseline (new minima of the true geodesic distance, `agent.rewards.OracleProgress`; not in the paper)."""
+    oracle_progress_per_metre: float = 1.0
+    """The oracle_progress reward per metre of new closest approach to the goal (the arrival pays 10)."""
     nav_goals: str = "memory"
     """Where training goals come from: memory (ours: a random SMB entry) or evalset (the supervised baseline,
     trained on the evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
@@ -279,10 +286,12 @@ class Config:
             errs.append(f"stages.explore_reward must be curiosity, ec or oracle_coverage, got {st.explore_reward!r}")
         if st.navigate_policy not in ("smb", "ff"):
             errs.append(f"stages.navigate_policy must be smb or ff, got {st.navigate_policy!r}")
-        bad = [r for r in st.navigate_rewards if r not in ("sparse_nav", "dense_nav", "oracle_goal")]
+        bad = [r for r in st.navigate_rewards if r not in NAV_REWARDS]
         if bad or not st.navigate_rewards:
-            errs.append(f"stages.navigate_rewards must be drawn from sparse_nav, dense_nav, oracle_goal, got "
+            errs.append(f"stages.navigate_rewards must be drawn from {', '.join(NAV_REWARDS)}, got "
                         f"{list(st.navigate_rewards)}")
+        if not st.oracle_progress_per_metre >= 0:
+            errs.append(f"stages.oracle_progress_per_metre must be >= 0, got {st.oracle_progress_per_metre}")
         if st.nav_goals not in ("memory", "evalset"):
             errs.append(f"stages.nav_goals must be memory or evalset, got {st.nav_goals!r}")
         if st.explore_updates < 1 or st.navigate_updates < 0:

@@ -2,7 +2,8 @@
 
 Intrinsic rewards (what the agent may use): `curiosity_reward` (ours, eq. 3), `ec_reward` (Episodic Curiosity's
 continuous bonus), `sparse_nav_reward` (eq. 6), `dense_nav_rewards` (eq. 7). Oracle rewards (ground truth, for the
-supervised baselines only) carry the `oracle_` prefix.
+supervised baselines only) carry the `oracle_` prefix: `oracle_coverage_reward`, `oracle_goal_reward` (the paper's),
+and `OracleProgress` (new minima of the true geodesic distance: eq. 7's form on the truth, not in the paper).
 """
 
 from __future__ import annotations
@@ -75,3 +76,23 @@ def oracle_goal_reward(distance: float, radius: float = 1.0, bonus: float = 10.0
     """The supervised navigation baseline's reward: `bonus` when the true distance to the goal is under `radius`.
     An unreachable goal (distance inf) pays nothing."""
     return bonus if distance < radius else 0.0
+
+
+class OracleProgress:
+    """A dense oracle reward for the supervised navigation baseline (not in the paper, which pays only the arrival):
+    `per_metre` * max(0, min_{t' < t} d_{t'} - d_t) over the true geodesic distances d_t to the goal, in metres.
+
+    It is eq. 7's rule (`DenseNavTracker`) on the truth instead of the memory graph: only new minima pay, so walking
+    away and back earns nothing twice, and the rewards of one goal sum to per_metre * (d at the goal's start - the
+    smallest d reached). `start(d)` sets a new goal's starting distance; unreachable steps (inf) pay 0."""
+
+    def __init__(self, per_metre: float = 1.0):
+        self.per_metre = per_metre
+        self._track = DenseNavTracker()
+
+    def start(self, distance: float):
+        self._track.reset()
+        self._track(distance)
+
+    def __call__(self, distance: float) -> float:
+        return self.per_metre * self._track(distance)

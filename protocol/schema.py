@@ -8,7 +8,7 @@ from __future__ import annotations
 
 SCHEMA_VERSION = 1
 
-REWARD_SOURCES = ("curiosity", "ec", "sparse_nav", "dense_nav", "oracle_coverage", "oracle_goal")
+REWARD_SOURCES = ("curiosity", "ec", "sparse_nav", "dense_nav", "oracle_coverage", "oracle_goal", "oracle_progress")
 """Every reward the actors compute, by source. Intrinsic ones first; `oracle_` ones use ground truth and are only
 for the supervised baselines."""
 

@@ -159,6 +159,33 @@ def test_dense_reward_through_the_actor_on_a_scripted_path():
     assert dense == [0.5, 1.0, 0.0, 0.0, 0.5]
 
 
+def test_oracle_progress_through_the_actor():
+    """The supervised baseline's dense oracle reward: each step pays per_metre times the true distance gained over
+    the closest so far to its eval-set goal, so a goal's rewards sum to its start distance minus the closest. The
+    body is placed on the other eval-set states in turn (nearer and farther ones)."""
+    from selfnav.agent.memory import MemoryStep
+
+    cfg = preset("tiny")
+    cfg.stages.nav_goals, cfg.stages.oracle_progress_per_metre, cfg.stages.eval_goals = "evalset", 3.0, 12
+    core = _chain_memory_actor(cfg)
+    core._set_goal(0)
+    s = core.slots[0]
+    base, geo, goal = s.env.unwrapped, s.env.unwrapped.geometry, s.truth.goal_state
+    d0 = closest = geo.geodesic(base.state, goal)
+    paid = []
+    for k, state in enumerate(core._eval_set.states):
+        if k == s.goal.index:
+            continue
+        base.state = state
+        d = geo.geodesic(state, goal)
+        r = float(core._rewards(0, MemoryStep(0.0, False, False, 0), True)[0][REWARD_INDEX["oracle_progress"]])
+        assert r == pytest.approx(3.0 * max(0.0, closest - d))
+        paid.append(r)
+        closest = min(closest, d)
+    assert sum(paid) > 0 and 0 in paid  # some steps came closer, some did not
+    assert sum(paid) == pytest.approx(3.0 * (d0 - closest))
+
+
 def test_goal_curriculum_limits():
     from selfnav.actors.core import goal_limit
 

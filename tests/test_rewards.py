@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from selfnav.agent.rewards import (DenseNavTracker, curiosity_reward, dense_nav_rewards, ec_reward,
+from selfnav.agent.rewards import (DenseNavTracker, OracleProgress, curiosity_reward, dense_nav_rewards, ec_reward,
                                    oracle_coverage_reward, oracle_goal_reward, sparse_nav_reward)
 
 INF = math.inf
@@ -54,6 +54,18 @@ def test_oracle_rewards():
     assert oracle_coverage_reward(True) == 1.0 and oracle_coverage_reward(False) == 0.0
     assert oracle_goal_reward(0.99) == 10.0 and oracle_goal_reward(1.0) == 0.0
     assert oracle_goal_reward(INF) == 0.0
+
+
+def test_oracle_progress_hand_worked():
+    """Start 5 m away; true distances 4, 4.5, 3, inf, 2 pay 2 per metre of new minimum: 2, 0, 2, 0, 2, which sum to
+    2 * (5 - 2). A new goal starts again from its own distance."""
+    p = OracleProgress(per_metre=2.0)
+    p.start(5.0)
+    assert [p(d) for d in (4.0, 4.5, 3.0, INF, 2.0)] == [2.0, 0.0, 2.0, 0.0, 2.0]
+    p.start(6.0)  # the next goal: its first step closer pays from 6, not from the old minimum 2
+    assert p(5.5) == 1.0
+    p.start(INF)  # a goal not yet reachable: nothing pays until a finite distance is seen
+    assert p(3.0) == 0.0 and p(2.5) == 1.0
 
 
 def test_sparse_reward_with_the_graph_rule():
