@@ -64,14 +64,14 @@ class _Goal:
 class _Truth:
     """Ground truth, for oracle rewards, metrics and dashboards only: never seen by the agent."""
     coverage: Coverage
+    progress: OracleProgress
+    """New minima of the true distance to the current goal (the oracle_progress reward)."""
     mem_states: list = field(default_factory=list)
     """The body state at which each SMB entry was seen."""
     goal_state: object = None
     goal_arrived: bool = False
     """Whether the agent has come within 1 m (geodesic) of the current goal: a goal counts once in
     `oracle_goals_reached`, however long the agent lingers there."""
-    progress: OracleProgress = field(default_factory=OracleProgress)
-    """New minima of the true distance to the current goal (the oracle_progress reward)."""
     path: list = field(default_factory=list)
     """(x, y) of every step of this episode (dashboards)."""
 
@@ -163,7 +163,7 @@ class ActorCore:
         longest = max(cfg.ppo.episode_len, cfg.stages.nav_explore_steps + cfg.stages.nav_steps, cfg.rnet.walk_len)
         for _ in range(cfg.runtime.envs_per_actor):
             env = make_env(house, cfg, max_steps=longest + 1)
-            self.slots.append(_EnvSlot(env, _Truth(Coverage(env.unwrapped.geometry))))
+            self.slots.append(_EnvSlot(env, self._new_truth(env)))
         self.agent = AgentStep(self.models, cfg, len(self.slots))
         self._next_episode = 0
         self._eval_set = None
@@ -242,13 +242,17 @@ class ActorCore:
         st = self.cfg.stages
         return self.cfg.ppo.episode_len if self.stage == "explore" else st.nav_explore_steps + st.nav_steps
 
+    def _new_truth(self, env) -> _Truth:
+        """An episode's ground truth, empty: the one place it is built, so every slot's oracle rewards use the
+        config's scales."""
+        return _Truth(Coverage(env.unwrapped.geometry), OracleProgress(self.cfg.stages.oracle_progress_per_metre))
+
     def _reset_slot(self, i: int):
         s = self.slots[i]
         s.obs, info = s.env.reset(seed=int(self.rng.integers(2**31 - 1)))
         s.episode, s.t, s.chunk = self._new_episode(), 0, 0
         self.agent.reset(i)
-        s.truth = _Truth(Coverage(s.env.unwrapped.geometry),
-                         progress=OracleProgress(self.cfg.stages.oracle_progress_per_metre))
+        s.truth = self._new_truth(s.env)
         s.truth.coverage.visit(s.env.unwrapped.state)
         s.goal = _Goal()
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}

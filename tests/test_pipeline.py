@@ -88,7 +88,8 @@ def test_two_actors_over_zenoh_loopback(tmp_path):
 def _episode(version, J=2, H=32):
     T = len(version)
     return {"obs": np.zeros((T, H, H, 3), np.uint8), "actions": np.zeros(T, np.int64), "logp": np.zeros(T, np.float32),
-            "values": np.zeros(T, np.float32), "rewards": np.ones((T, len(REWARD_SOURCES)), np.float32), "dones": np.eye(T)[-1] > 0,
+            "values": np.zeros(T, np.float32), "rewards": np.ones((T, len(REWARD_SOURCES)), np.float32),
+            "dones": np.eye(T)[-1] > 0,
             "t": np.arange(T), "goal_id": np.full(T, -1), "version": np.asarray(version),
             "mem": np.zeros((J, 4), np.float32), "mem_step": np.arange(J), "stats": {}}
 
