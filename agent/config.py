@@ -140,6 +140,10 @@ class PPOConfig:
     presets whose navigation budget is far below the paper's; the cpu preset's value says what measured it."""
     navigate_clip: float | None = None
     """The navigation stage's PPO clipping (None: clip, as the paper)."""
+    adv_norm: str = "batch"
+    """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
+    batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a
+    small step (`learner.ppo.scale_advantages`)."""
 
     def for_stage(self, stage: str) -> "PPOConfig":
         """These settings as `stage`'s PPO uses them: the navigation stage takes navigate_lr and navigate_clip
@@ -279,6 +283,8 @@ class Config:
             v = getattr(pp, name)
             if v is not None and not 0 < v < 1:
                 errs.append(f"ppo.{name} must be in (0, 1), got {v}")
+        if pp.adv_norm not in ("batch", "running"):
+            errs.append(f"ppo.adv_norm must be batch or running, got {pp.adv_norm!r}")
         st = self.stages
         if st.explore_policy not in ("smb", "nomem"):
             errs.append(f"stages.explore_policy must be smb or nomem, got {st.explore_policy!r}")

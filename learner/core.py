@@ -18,7 +18,7 @@ import torch
 
 from selfnav.agent.config import Config
 from selfnav.agent.models import build_models, to_arrays
-from selfnav.learner.ppo import make_optimizer, ppo_update
+from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
 from selfnav.learner.rnet import TrainingStopped, fit_rnet
 from selfnav.protocol.codec import Message, weights_checksum
 from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
@@ -57,6 +57,8 @@ class LearnerCore:
         self.opt = {}
         for name in ("explore", "navigate"):
             self.opt[name] = make_optimizer(self.models[name].parameters(), cfg.ppo.for_stage(name))
+        self.adv_moments = {name: RunningMoments() for name in ("explore", "navigate")}
+        """Each stage's advantages so far (ppo.adv_norm = running); checkpointed."""
         self.stage = "rnet"
         self.paused = False
         self.should_stop = lambda: False
@@ -262,12 +264,15 @@ class LearnerCore:
             self.save_curve_snapshot()  # the policy before any navigation update
         before = copy.deepcopy((self.models[name].state_dict(), opt.state_dict(), sched.state_dict()))
         t0 = time.perf_counter()
-        stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo.for_stage(name))
+        moments_before = self.adv_moments[name].state()
+        stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo.for_stage(name),
+                           moments=self.adv_moments[name])
         update_s = time.perf_counter() - t0
         if not _finite(self.models[name]):  # never published, never checkpointed: back to the weights before it
             self.models[name].load_state_dict(before[0])
             opt.load_state_dict(before[1])
             sched.load_state_dict(before[2])
+            self.adv_moments[name] = RunningMoments(*moments_before)
             self.counters["updates_discarded_nonfinite"] += 1
             self.log(f"stage {name}: an update made the weights non-finite; discarded "
                      f"({self.counters['updates_discarded_nonfinite']} so far)")
@@ -439,6 +444,7 @@ class LearnerCore:
         return {"stage": self.stage, "versions": dict(self.versions), "counters": dict(self.counters),
                 "models": {k: m.state_dict() for k, m in self.models.items()},
                 "optim": {k: (o.state_dict(), s.state_dict()) for k, (o, s) in self.opt.items()},
+                "adv_moments": {k: list(m.state()) for k, m in self.adv_moments.items()},
                 "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "config": self.cfg.to_dict(),
                 "metrics_rows": self.metrics_rows}
 
@@ -484,6 +490,8 @@ class LearnerCore:
         for k, (o, s) in self.opt.items():
             o.load_state_dict(ck["optim"][k][0])
             s.load_state_dict(ck["optim"][k][1])
+        for k, state in ck.get("adv_moments", {}).items():  # (checkpoints before ppo.adv_norm: fresh moments)
+            self.adv_moments[k] = RunningMoments(*state)
         self.rng.bit_generator.state = ck["rng"]
         torch.set_rng_state(ck["torch_rng"])
         self._forget_after_checkpoint(ck.get("metrics_rows"))

@@ -90,13 +90,58 @@ def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor) -> torch.Tensor
     return (adv - m) / (s + 1e-8)
 
 
-def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None) -> dict:
-    """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes. Returns the losses'
-    means over the optimiser steps, the gradient norm before clipping (mean) and the share of steps it was clipped."""
+class RunningMoments:
+    """The count, mean and variance of every value seen so far, merged batch by batch (Chan et al.'s pairwise
+    update), for scaling advantages by their spread over the whole stage rather than one batch's."""
+
+    def __init__(self, count: float = 0.0, mean: float = 0.0, m2: float = 0.0):
+        self.count, self.mean, self.m2 = float(count), float(mean), float(m2)
+
+    def update(self, x: torch.Tensor) -> None:
+        n = x.numel()
+        if n == 0:
+            return
+        x = x.detach().double()
+        bm, bm2 = float(x.mean()), float(((x - x.mean()) ** 2).sum())
+        total = self.count + n
+        delta = bm - self.mean
+        self.m2 += bm2 + delta * delta * self.count * n / total
+        self.mean += delta * n / total
+        self.count = total
+
+    @property
+    def std(self) -> float:
+        """The unbiased standard deviation; 1 before two values were seen."""
+        return math.sqrt(self.m2 / (self.count - 1)) if self.count > 1 else 1.0
+
+    def state(self) -> tuple[float, float, float]:
+        return self.count, self.mean, self.m2
+
+
+def scale_advantages(adv: torch.Tensor, valid: torch.Tensor, mode: str, moments: RunningMoments | None) -> torch.Tensor:
+    """batch: normalise_advantages (PPO's usual per-batch z-score). running: centred on the batch's mean over its
+    valid steps, divided by the standard deviation of every valid advantage of the stage so far, this batch's
+    included (`moments`, updated here), so that a batch without reward, whose advantages are the critic's small
+    errors, makes a small step instead of one as large as a rewarded batch's."""
+    if mode == "batch":
+        return normalise_advantages(adv, valid)
+    if mode != "running" or moments is None:
+        raise ValueError(f"advantage scaling {mode!r} needs 'batch', or 'running' with its moments")
+    moments.update(adv[valid])
+    m = adv[valid].mean() if valid.any() else adv.mean()
+    return (adv - m) / (moments.std + 1e-8)
+
+
+def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None,
+               moments: RunningMoments | None = None) -> dict:
+    """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes; advantages scaled
+    as cfg.adv_norm says (`moments`: the stage's running moments, for 'running'). Returns the losses' means over the
+    optimiser steps, the gradient norm before clipping (mean) and the share of steps it was clipped."""
     with torch.no_grad():
         last_value = batch.get("last_value", torch.zeros_like(batch["rewards"][:, 0]))
         adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], last_value, cfg.gamma, cfg.gae_lambda)
-        adv = normalise_advantages(adv, batch["valid"])
+        raw_std = float(adv[batch["valid"]].std()) if int(batch["valid"].sum()) > 1 else math.nan
+        adv = scale_advantages(adv, batch["valid"], cfg.adv_norm, moments)
     data = {**batch, "adv": adv, "ret": ret}
     E = batch["actions"].shape[0]
     stats: dict[str, list[float]] = {k: [] for k in PPOLoss._fields}
@@ -124,6 +169,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     out["losses/grad_clipped"] = sum(n > cfg.max_grad_norm for n in norms) / len(norms)
     out["losses/explained_variance"] = _explained_variance(batch["values"], ret, batch["valid"])
     out["charts/lr"] = sched.get_last_lr()[0]
+    out["losses/adv_std_raw"] = raw_std  # before scaling: how much signal this batch held
     return out
 
 

@@ -125,6 +125,7 @@ def test_time_limit_bootstraps_from_the_critic(tmp_path):
 def test_resume_restores_counters_and_weights(tmp_path):
     cfg = preset("tiny")
     cfg.stages.explore_updates = 2
+    cfg.ppo.adv_norm = "running"
     out = str(tmp_path)
     stopped = run_debug(cfg, 1, out, progress=False, quiet=True,
                         stop_when=lambda c: c.counters["updates_explore"] >= 1)
@@ -145,6 +146,10 @@ def test_resume_restores_counters_and_weights(tmp_path):
     assert len(ck["optim"]["explore"][0]["state"]) > 0  # the explore optimiser had stepped
     assert fresh.rng.bit_generator.state == ck["rng"] and torch.equal(torch.get_rng_state(), ck["torch_rng"])
     assert fresh.versions == stopped.versions
+    # the running advantage moments (ppo.adv_norm = running) as they were: the explore stage's saw its batch
+    assert stopped.adv_moments["explore"].count > 0
+    assert {k: m.state() for k, m in fresh.adv_moments.items()} == \
+        {k: m.state() for k, m in stopped.adv_moments.items()}
     for name, m in fresh.models.items():
         for k, v in m.state_dict().items():
             assert torch.equal(v, stopped.models[name].state_dict()[k]), (name, k)

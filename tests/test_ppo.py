@@ -5,8 +5,8 @@ import torch
 
 from selfnav.agent.config import preset
 from selfnav.agent.nets import make_policy
-from selfnav.learner.ppo import (_explained_variance, gae, make_optimizer, normalise_advantages, policy_forward,
-                                 ppo_loss, ppo_update)
+from selfnav.learner.ppo import (RunningMoments, _explained_variance, gae, make_optimizer, normalise_advantages,
+                                 policy_forward, ppo_loss, ppo_update, scale_advantages)
 
 
 def _slow_gae(r, v, d, last, gamma, lam):
@@ -377,3 +377,68 @@ def test_update_reports_the_gradient_norm_before_clipping():
     out = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
     assert out["losses/grad_norm"] == pytest.approx(norm, rel=1e-4)
     assert out["losses/grad_clipped"] == 1.0
+
+
+def test_running_moments_merge_batches_as_one():
+    """Three batches merged one by one give the mean and unbiased variance of all their values together."""
+    parts = [torch.tensor([1.0, 2.0, 4.0]), torch.tensor([10.0]), torch.tensor([-3.0, 0.5])]
+    m = RunningMoments()
+    assert m.std == 1.0  # nothing seen yet
+    for x in parts:
+        m.update(x)
+    m.update(torch.tensor([]))  # an empty batch changes nothing
+    allx = torch.cat(parts).double()
+    assert m.count == 6 and m.mean == pytest.approx(float(allx.mean()))
+    assert m.std == pytest.approx(float(allx.std()))  # 4.53...: the merged spread, not the last batch's
+    assert RunningMoments(*m.state()).std == pytest.approx(m.std)  # its state restores it (checkpoints)
+
+
+def test_running_scale_keeps_a_quiet_batch_small():
+    """After a batch with spread 10, a batch with spread 0.01 keeps about a thousandth of its size under
+    'running', while 'batch' blows it up to unit spread."""
+    valid = torch.ones(4, dtype=torch.bool)
+    loud, quiet = torch.tensor([-10.0, 10.0, -10.0, 10.0]), torch.tensor([0.01, -0.01, 0.01, -0.01])
+    m = RunningMoments()
+    scale_advantages(loud, valid, "running", m)
+    out = scale_advantages(quiet + 5.0, valid, "running", m)  # centred on its own mean either way
+    assert out.abs().max() < 0.01 and out.mean().abs() < 1e-6
+    assert float(normalise_advantages(quiet, valid).std()) == pytest.approx(1.0)
+    assert float(scale_advantages(quiet, valid, "batch", None).std()) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="running"):
+        scale_advantages(quiet, valid, "running", None)
+
+
+def _no_reward_kl(mode: str) -> float:
+    """The KL of an update on a batch without reward (the critic's small errors only), after an update on a
+    rewarded batch with the same optimiser; the surrogate alone (no value loss, no entropy bonus, whose gradients
+    do not depend on the advantages)."""
+    cfg = preset("tiny")
+    cfg.ppo.adv_norm, cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr, cfg.ppo.warmup_steps = mode, 2, 1, 1e-3, 1
+    cfg.ppo.value_coef = cfg.ppo.entropy_coef = 0.0
+    torch.manual_seed(0)
+    pol = make_policy("explore", cfg, mem_dim=8)
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    moments = RunningMoments()
+
+    def scored(b):
+        with torch.no_grad():
+            logits, values = policy_forward(pol, b)
+            b["logp"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"])
+        return b
+
+    rewarded = _batch(cfg)
+    rewarded["rewards"] = 10.0 * (rewarded["actions"] == 1).float()
+    ppo_update(pol, opt, sched, scored(rewarded), cfg.ppo, torch.Generator().manual_seed(0), moments)
+    quiet = _batch(cfg)
+    quiet["rewards"] = torch.zeros_like(quiet["rewards"])
+    quiet["values"] = 1e-3 * torch.randn(quiet["values"].shape, generator=torch.Generator().manual_seed(2))
+    return ppo_update(pol, opt, sched, scored(quiet), cfg.ppo, torch.Generator().manual_seed(0),
+                      moments)["losses/approx_kl"]
+
+
+def test_running_scale_makes_a_small_step_on_a_batch_without_reward():
+    """The reason for ppo.adv_norm = running: with per-batch z-scores, noise moves the policy as much as a reward
+    does; with the stage's running spread it moves it far less."""
+    batch_kl, running_kl = _no_reward_kl("batch"), _no_reward_kl("running")
+    assert batch_kl > 1e-6
+    assert running_kl < batch_kl / 20
