@@ -397,19 +397,26 @@ PRESETS = ("paper", "cpu", "quick", "tiny")
 """The preset names, for `preset` and the command line."""
 
 
+def _json_or_text(value: str):
+    try:
+        return json.loads(value)
+    except json.JSONDecodeError:
+        return value
+
+
 def apply_overrides(cfg: Config, items) -> Config:
-    """Apply `SECTION.FIELD=VALUE` items (VALUE read as JSON, else as a string) and validate; ValueError names the
-    bad item."""
+    """Apply `SECTION.FIELD=VALUE` items (VALUE read as JSON, else as a string; for a list field, a,b,c too) and
+    validate; ValueError names the bad item."""
     d = cfg.to_dict()
     for item in items:
         path, sep, value = item.partition("=")
         section, _, name = path.partition(".")
         if not sep or section not in d or not isinstance(d[section], dict) or name not in d[section]:
             raise ValueError(f"{item!r}: expected SECTION.FIELD=VALUE with a known field")
-        try:
-            d[section][name] = json.loads(value)
-        except json.JSONDecodeError:
-            d[section][name] = value
+        v = _json_or_text(value)
+        if isinstance(d[section][name], (list, tuple)) and isinstance(v, str):  # a,b,c for a list field
+            v = [_json_or_text(part.strip()) for part in v.split(",") if part.strip()]
+        d[section][name] = v
     try:
         return Config.from_dict(d)
     except TypeError as e:

@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from selfnav.agent.config import PRESETS, Config, preset
+from selfnav.agent.config import PRESETS, Config, apply_overrides, preset
 
 
 def test_presets_valid_and_round_trip():
@@ -75,3 +75,16 @@ def test_the_navigation_stage_takes_its_own_lr_and_clip_where_set(tmp_path):
         Config.from_dict(d)
     assert "ppo.navigate_clip must be in (0, 1), got 1.5" in str(e.value)
     assert "ppo.navigate_lr must be at least 0, got -1" in str(e.value)
+
+
+def test_a_list_field_takes_json_or_commas():
+    """stages.navigate_rewards=a,b is the list [a, b], as its JSON form is (not the string's characters)."""
+    cfg = preset("cpu")
+    for form in ('oracle_goal,oracle_progress', '["oracle_goal", "oracle_progress"]', 'oracle_goal, oracle_progress'):
+        got = apply_overrides(cfg, [f"stages.navigate_rewards={form}"]).stages.navigate_rewards
+        assert tuple(got) == ("oracle_goal", "oracle_progress"), form
+    assert tuple(apply_overrides(cfg, ["policy.cnn_kernels=5,5,3"]).policy.cnn_kernels) == (5, 5, 3)  # numbers
+    assert tuple(apply_overrides(cfg, ["stages.navigate_rewards=sparse_nav"]).stages.navigate_rewards) == \
+        ("sparse_nav",)
+    with pytest.raises(ValueError, match="oracle_gaol"):  # a misspelt source is named
+        apply_overrides(cfg, ["stages.navigate_rewards=oracle_gaol,oracle_progress"])
