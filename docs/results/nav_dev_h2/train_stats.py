@@ -1,0 +1,21 @@
+"""Prints what each navigation run's training did, from its metrics.jsonl: python docs/results/nav_dev_h2/
+train_stats.py RUN ... (true-goal arrivals per episode over the first and last 10 updates, entropy at the start
+and end, and the mean KL of updates whose batch held no arrival against those that held one)."""
+
+import json
+import os
+import sys
+
+import numpy as np
+
+print("| run | arrivals/episode, updates 1-10 | 41-50 | entropy first / last | KL, no-arrival batches | KL, others |")
+print("|---|---|---|---|---|---|")
+for run in sys.argv[1:]:
+    rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
+    nav = [r for r in rows if r.get("stage") == "navigate" and "losses/entropy" in r]
+    hits = np.array([r.get("episode/oracle_goals_reached", 0.0) for r in nav])
+    kl = np.array([r["losses/approx_kl"] for r in nav])
+    quiet = hits == 0
+    print(f"| {run} | {hits[:10].mean():.2f} | {hits[-10:].mean():.2f} | {nav[0]['losses/entropy']:.2f} / "
+          f"{nav[-1]['losses/entropy']:.2f} | {kl[quiet].mean() if quiet.any() else float('nan'):.4f} "
+          f"({quiet.sum()}) | {kl[~quiet].mean() if (~quiet).any() else float('nan'):.4f} ({(~quiet).sum()}) |")
