@@ -91,6 +91,7 @@ def test_an_update_that_makes_the_weights_non_finite_is_discarded(tmp_path, monk
     from selfnav.learner.core import LearnerCore
 
     cfg = preset("tiny")
+    cfg.ppo.adv_norm = "running"  # so that the update also moves the advantage moments
     core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
     core.stage, core.versions["explore"] = "explore", 0
     D = core.models["rnet"].feat_dim
@@ -103,8 +104,9 @@ def test_an_update_that_makes_the_weights_non_finite_is_discarded(tmp_path, monk
     before = {k: v.clone() for k, v in core.models["explore"].state_dict().items()}
     real = learner_core.ppo_update
 
-    def diverging(policy, opt, sched, batch, ppo_cfg):  # a real update, then a blow-up, as 3e38 rewards give
-        stats = real(policy, opt, sched, batch, ppo_cfg)
+    def diverging(policy, opt, sched, batch, ppo_cfg, moments=None):  # a real update, then a blow-up (3e38 rewards)
+        stats = real(policy, opt, sched, batch, ppo_cfg, moments=moments)
+        assert moments.count > 0  # the real update saw the batch
         with torch.no_grad():
             next(policy.parameters()).fill_(float("inf"))
         return stats
@@ -115,6 +117,7 @@ def test_an_update_that_makes_the_weights_non_finite_is_discarded(tmp_path, monk
     for k, v in core.models["explore"].state_dict().items():
         assert torch.equal(v, before[k]), k  # back to the weights before the update
     assert not core.opt["explore"][0].state  # and the optimiser too (it had not stepped before)
+    assert core.adv_moments["explore"].state() == (0.0, 0.0, 0.0)  # and the advantage moments
     with torch.no_grad():
         next(core.models["explore"].parameters()).fill_(float("nan"))
     core.save_checkpoint()
