@@ -11,7 +11,7 @@ import selfnav.sim  # noqa: F401  (registers selfnav/House-v0)
 from selfnav.agent.config import preset
 from selfnav.agent.memory import SceneMemory
 from selfnav.agent.nets import ReachabilityNet, make_policy
-from selfnav.learner.ppo import make_optimizer, ppo_update
+from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
 
 
 def _walk_actions(n: int, seed: int = 0) -> list[int]:
@@ -135,7 +135,7 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
         pc.epochs, pc.minibatches = 1, 1
         opt, sched = make_optimizer(pol.parameters(), pc)
         t0 = time.perf_counter()
-        ppo_update(pol, opt, sched, batch, pc)
+        ppo_update(pol, opt, sched, batch, pc, moments=RunningMoments())  # (used only if ppo.adv_norm=running)
         res["learner_samples_per_s"] = round(E * T / (time.perf_counter() - t0), 1)
         out[name] = res
     return out
