@@ -262,9 +262,9 @@ class LearnerCore:
         every = self.cfg.stages.curve_every
         if name == "navigate" and every and self.counters["updates_navigate"] == 0:
             self.save_curve_snapshot()  # the policy before any navigation update
-        before = copy.deepcopy((self.models[name].state_dict(), opt.state_dict(), sched.state_dict()))
+        before = copy.deepcopy((self.models[name].state_dict(), opt.state_dict(), sched.state_dict(),
+                                self.adv_moments[name].state()))
         t0 = time.perf_counter()
-        moments_before = self.adv_moments[name].state()
         stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo.for_stage(name),
                            moments=self.adv_moments[name])
         update_s = time.perf_counter() - t0
@@ -272,7 +272,7 @@ class LearnerCore:
             self.models[name].load_state_dict(before[0])
             opt.load_state_dict(before[1])
             sched.load_state_dict(before[2])
-            self.adv_moments[name] = RunningMoments(*moments_before)
+            self.adv_moments[name] = RunningMoments(*before[3])
             self.counters["updates_discarded_nonfinite"] += 1
             self.log(f"stage {name}: an update made the weights non-finite; discarded "
                      f"({self.counters['updates_discarded_nonfinite']} so far)")

@@ -82,12 +82,13 @@ def policy_forward(policy: nn.Module, mb: dict):
                   mb.get("goal_feats"), mb.get("goal_id"))
 
 
-def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
-    """(A - mean) / (std + 1e-8), the mean and (unbiased) std over the valid steps only; with one valid step the std
-    is taken as 1, with none the mean is over every step."""
+def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor, std: float | None = None) -> torch.Tensor:
+    """(A - mean) / (std + 1e-8), the mean over the valid steps only (with none, over every step); std: the given
+    one, else the (unbiased) std over the valid steps, taken as 1 with one valid step."""
     m = adv[valid].mean() if valid.any() else adv.mean()
-    s = adv[valid].std() if valid.sum() > 1 else torch.tensor(1.0, device=adv.device)
-    return (adv - m) / (s + 1e-8)
+    if std is None:
+        std = adv[valid].std() if valid.sum() > 1 else torch.tensor(1.0, device=adv.device)
+    return (adv - m) / (std + 1e-8)
 
 
 class RunningMoments:
@@ -128,8 +129,7 @@ def scale_advantages(adv: torch.Tensor, valid: torch.Tensor, mode: str, moments:
     if mode != "running" or moments is None:
         raise ValueError(f"advantage scaling {mode!r} needs 'batch', or 'running' with its moments")
     moments.update(adv[valid])
-    m = adv[valid].mean() if valid.any() else adv.mean()
-    return (adv - m) / (moments.std + 1e-8)
+    return normalise_advantages(adv, valid, moments.std)
 
 
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None,
