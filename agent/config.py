@@ -183,6 +183,12 @@ class StageConfig:
     nav_goals: str = "memory"
     """Where training goals come from: memory (ours: a random SMB entry) or evalset (the supervised baseline,
     trained on the evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
+    nav_init: str = "cnn"
+    """How the navigation policy starts: cnn (with the exploration policy's CNN, the rest fresh) or explore (as the
+    exploration policy: CNN, input layer, attention and action head copied, the goal's input weights zero, so before
+    its first update it acts as the explorer does, whatever the goal; the value head starts fresh). With a
+    feed-forward navigation policy after an SMB explorer (the supervised baseline) the two share only the CNN. The
+    paper does not say how its navigation policy starts; explore is a deviation for presets that choose it."""
     goal_curriculum: int = 0
     """Navigation updates over which training goals grow from near to any: a goal within 2 + 8 u / n memory-graph
     edges of the agent's localisation at update u (ours; the supervised baseline: within 2 + 18 u / n metres, true
@@ -298,6 +304,8 @@ class Config:
                         f"{list(st.navigate_rewards)}")
         if not st.oracle_progress_per_metre >= 0:
             errs.append(f"stages.oracle_progress_per_metre must be >= 0, got {st.oracle_progress_per_metre}")
+        if st.nav_init not in ("cnn", "explore"):
+            errs.append(f"stages.nav_init must be cnn or explore, got {st.nav_init!r}")
         if st.nav_goals not in ("memory", "evalset"):
             errs.append(f"stages.nav_goals must be memory or evalset, got {st.nav_goals!r}")
         if st.explore_updates < 1 or st.navigate_updates < 0:

@@ -237,6 +237,36 @@ class FeedForwardPolicy(nn.Module):
         return self.pi(h), self.v(h).squeeze(-1)
 
 
+def _copy_input_layer(nav: nn.Linear, explore: nn.Linear) -> None:
+    """nav's input is [CNN(x_t), ...goal and g columns]; explore's is CNN(x_t): its weights go to the first
+    columns, the others are zeroed, so nav's output equals explore's whatever the rest of its input."""
+    n = explore.in_features
+    nav.weight.zero_()
+    nav.weight[:, :n] = explore.weight
+    nav.bias.copy_(explore.bias)
+
+
+@torch.no_grad()
+def warm_start_navigation(nav: nn.Module, explore: nn.Module, whole: bool) -> list[str]:
+    """Start the navigation policy from the exploration policy: the CNN always (the two stages share it); with
+    whole=True and the same kind of policy (SMB after SMB, feed-forward after feed-forward) also its input layer
+    (goal columns zero), attention and action head, so its logits equal the explorer's until it learns to use the
+    goal. The value head stays fresh: the explorer's predicts another reward. Returns the parts copied."""
+    nav.cnn.load_state_dict(explore.cnn.state_dict())
+    parts = ["cnn"]
+    if not whole or type(nav) is not type(explore):
+        return parts
+    if isinstance(nav, SMBPolicy):
+        _copy_input_layer(nav.c_in, explore.c_in)
+        nav.att.load_state_dict(explore.att.state_dict())
+        parts += ["c_in", "att"]
+    else:
+        _copy_input_layer(nav.body[0], explore.body[0])
+        parts += ["body"]
+    nav.pi.load_state_dict(explore.pi.state_dict())
+    return parts + ["pi"]
+
+
 def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     """kind: 'explore' | 'navigate' (SMB attention), 'explore_nomem' | 'navigate_ff' (feed-forward)."""
     pc, ec = cfg.policy, cfg.env

@@ -18,6 +18,7 @@ import torch
 
 from selfnav.agent.config import Config
 from selfnav.agent.models import build_models, to_arrays
+from selfnav.agent.nets import warm_start_navigation
 from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
 from selfnav.learner.rnet import TrainingStopped, fit_rnet
 from selfnav.protocol.codec import Message, weights_checksum
@@ -318,7 +319,8 @@ class LearnerCore:
 
     def _start_navigate(self):
         nav, exp = self.models["navigate"], self.models["explore"]
-        nav.cnn.load_state_dict(exp.cnn.state_dict())  # the CNN is shared between the two stages
+        parts = warm_start_navigation(nav, exp, whole=self.cfg.stages.nav_init == "explore")
+        self.log(f"stage navigate: the navigation policy starts with the exploration policy's {', '.join(parts)}")
         self.versions["navigate"] = 0
         self._set_stage("navigate")
 

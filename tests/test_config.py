@@ -1,6 +1,7 @@
 import json
 
 import pytest
+import torch
 
 from selfnav.agent.config import PRESETS, Config, apply_overrides, preset
 
@@ -88,3 +89,25 @@ def test_a_list_field_takes_json_or_commas():
         ("sparse_nav",)
     with pytest.raises(ValueError, match="oracle_gaol"):  # a misspelt source is named
         apply_overrides(cfg, ["stages.navigate_rewards=oracle_gaol,oracle_progress"])
+
+
+@pytest.mark.parametrize("nav_init", ["cnn", "explore"])
+def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path, nav_init):
+    from selfnav.learner.core import LearnerCore
+
+    cfg = preset("tiny")
+    cfg.stages.nav_init = nav_init
+    base = LearnerCore(cfg, "r", str(tmp_path / "base"), log=lambda s: None)
+    base.versions.update(rnet=0, explore=3)
+    base.save_checkpoint()
+    logs = []
+    core = LearnerCore(cfg, "r", str(tmp_path / "nav"), seed=1, log=logs.append)
+    core.init_from(str(tmp_path / "base" / "checkpoints" / "latest.pt"), "navigate")
+    nav, exp = core.models["navigate"], core.models["explore"]
+    assert torch.equal(nav.cnn.net[0].weight, exp.cnn.net[0].weight)
+    assert torch.equal(nav.pi.weight, exp.pi.weight) == (nav_init == "explore")
+    assert any("starts with the exploration policy's cnn" in m for m in logs)
+    d = cfg.to_dict()
+    d["stages"]["nav_init"] = "all"
+    with pytest.raises(ValueError, match="stages.nav_init must be cnn or explore, got 'all'"):
+        Config.from_dict(d)

@@ -75,3 +75,48 @@ def test_variants_and_gradients():
         assert pol.cnn.net[0].weight.grad.abs().sum() > 0
         if hasattr(pol, "att"):
             assert pol.att.mem_in.weight.grad.abs().sum() > 0  # the memory reaches the output
+
+
+def _feat(E, T, D, seed):
+    return torch.randn(E, T, D, generator=torch.Generator().manual_seed(seed))
+
+
+def test_a_warm_started_navigation_policy_acts_as_the_explorer_until_it_learns():
+    """stages.nav_init=explore: before any update the navigation policy's logits are the explorer's whatever the
+    goal (with the g features too); its value head is its own; gradients still reach the goal's input weights."""
+    from selfnav.agent.nets import warm_start_navigation
+    cfg = preset("tiny")
+    obs, t, mem, mem_step = _episode(cfg)
+    pairs = [("explore", "navigate", False), ("explore", "navigate", True), ("explore_nomem", "navigate_ff", False)]
+    for ek, nk, see_g in pairs:
+        cfg.policy.see_g = see_g
+        torch.manual_seed(1)
+        exp, nav = make_policy(ek, cfg, mem_dim=16).eval(), make_policy(nk, cfg, mem_dim=16).eval()
+        feats = dict(feat=_feat(1, 12, 16, 2), goal_feat=_feat(1, 12, 16, 3)) if see_g else {}
+        ref, ref_v = exp(obs, t, mem, mem_step)
+        cold, _ = nav(obs, t, mem, mem_step, obs.flip(1), **feats)
+        assert not torch.allclose(cold, ref, atol=1e-3)
+        assert warm_start_navigation(nav, exp, whole=True)[-1] == "pi"
+        for goal in (obs.flip(1), torch.zeros_like(obs)):
+            logits, value = nav(obs, t, mem, mem_step, goal, **feats)
+            assert torch.allclose(logits, ref, atol=1e-5), (nk, see_g)
+        assert not torch.allclose(value, ref_v, atol=1e-3)
+        nav.train()
+        nav(obs, t, mem, mem_step, obs.flip(1), **feats)[0].sum().backward()
+        first = nav.c_in if hasattr(nav, "c_in") else nav.body[0]
+        assert first.weight.grad[:, exp.cnn.out_dim:].abs().sum() > 0  # the goal's columns learn
+    cfg.policy.see_g = False
+
+
+def test_without_a_whole_warm_start_only_the_cnn_is_shared():
+    """stages.nav_init=cnn (and the supervised baseline's feed-forward policy after an SMB explorer): the CNN alone."""
+    from selfnav.agent.nets import warm_start_navigation
+    cfg = preset("tiny")
+    obs, t, mem, mem_step = _episode(cfg)
+    torch.manual_seed(1)
+    exp = make_policy("explore", cfg, mem_dim=16).eval()
+    for nk, whole in (("navigate", False), ("navigate_ff", True)):
+        nav = make_policy(nk, cfg, mem_dim=16).eval()
+        assert warm_start_navigation(nav, exp, whole=whole) == ["cnn"]
+        assert all(torch.equal(a, b) for a, b in zip(nav.cnn.state_dict().values(), exp.cnn.state_dict().values()))
+        assert not torch.allclose(nav(obs, t, mem, mem_step, obs)[0], exp(obs, t, mem, mem_step)[0], atol=1e-3)
