@@ -37,8 +37,12 @@ class PolicyAgent:
     """Our agent (or a baseline trained by the same pipeline): g and the SMB updated at every step, the
     exploration policy without a goal and the navigation policy with one."""
 
-    def __init__(self, models: dict, cfg: Config, seed: int = 0, greedy: bool = False, name: str = "ours"):
+    def __init__(self, models: dict, cfg: Config, seed: int = 0, greedy: bool = False, name: str = "ours",
+                 goal_blind: bool = False):
         self.models, self.cfg, self.greedy, self.name = models, cfg, greedy, name
+        self.goal_blind = goal_blind
+        """Navigate with the exploration policy, never shown the goal: a reference for how much of a score comes
+        from moving as the explorer does rather than from the goal."""
         for m in models.values():
             m.eval()
         self.step = AgentStep(models, cfg, 1)
@@ -46,7 +50,7 @@ class PolicyAgent:
         self.gen = torch.Generator().manual_seed(seed)
 
     @staticmethod
-    def from_run(run: str, seed: int = 0, checkpoint: str | None = None) -> "PolicyAgent":
+    def from_run(run: str, seed: int = 0, checkpoint: str | None = None, goal_blind: bool = False) -> "PolicyAgent":
         path = checkpoint or os.path.join(run, "checkpoints", "final.pt")
         if not os.path.exists(path):
             raise FileNotFoundError(f"{run}: no {os.path.relpath(path, run)}; has the run finished?")
@@ -55,7 +59,7 @@ class PolicyAgent:
         models = build_models(cfg)
         for k, m in models.items():
             m.load_state_dict(ck["models"][k])
-        return PolicyAgent(models, cfg, seed)
+        return PolicyAgent(models, cfg, seed, name="goal_blind" if goal_blind else "ours", goal_blind=goal_blind)
 
     @property
     def memory(self) -> SceneMemory:
@@ -67,6 +71,8 @@ class PolicyAgent:
     @torch.no_grad()
     def act(self, obs, t, goal_view=None) -> int:
         self.step.observe([obs], [t])
+        if self.goal_blind:
+            goal_view = None
         goals = goal_feats = None
         if goal_view is not None:
             goals = [goal_view]

@@ -368,7 +368,8 @@ def cmd_eval(a) -> int:
 
     try:
         res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random,
-                       quiet=a.json, observer=Observers(*recorders) if recorders else None, checkpoint=a.checkpoint)
+                       quiet=a.json, observer=Observers(*recorders) if recorders else None, checkpoint=a.checkpoint,
+                       goal_blind=a.goal_blind)
     except ValueError as e:  # flags that exclude each other, an eval set of another house
         raise SystemExit(f"selfnav eval: {e}")
     finally:
@@ -587,6 +588,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--eval-set", default=None, help="eval set file (default RUN/evalset.npz, made if missing)")
     ev.add_argument("--goals", type=int, default=None, help="goals when making an eval set (default by preset)")
     ev.add_argument("--random", action="store_true", help="evaluate the Random baseline on this run's house instead")
+    ev.add_argument("--goal-blind", action="store_true",
+                    help="navigate with the run's exploration policy, never shown the goal (a reference: how much of "
+                    "the score comes from moving as the explorer does); the result goes to RUN/eval_goal_blind.json")
     ev.add_argument("--checkpoint", default=None, metavar="FILE",
                     help="evaluate this checkpoint's policies (e.g. RUN/checkpoints/curve_00020.pt) instead of the final "
                     "ones; the result goes to RUN/eval_<name>.json")

@@ -202,6 +202,38 @@ def test_eval_of_a_checkpoint_writes_its_own_file_and_uses_its_weights(tmp_path)
     assert all(torch.equal(before[k], want[k]) for k in want)
     assert not all(torch.equal(before[k], final[k]) for k in final)  # one update later the weights differ
     r = selfnav("--checkpoint", snap, "--random")
-    assert r.returncode != 0 and "--checkpoint and --random exclude each other" in r.stderr
+    assert r.returncode != 0 and "--random and --checkpoint exclude each other" in r.stderr
+    r = selfnav("--goal-blind", "--random")
+    assert r.returncode != 0 and "--random and --goal-blind exclude each other" in r.stderr
+    r = selfnav("--goal-blind", "--json")
+    assert r.returncode == 0, r.stderr
+    saved = json.load(open(os.path.join(run, "eval_goal_blind.json")))
+    assert saved["method"] == "goal_blind" and json.loads(r.stdout)["spl"] == saved["spl"]
     r = selfnav("--checkpoint", os.path.join(run, "checkpoints", "nope.pt"))
     assert r.returncode == 2 and "nope.pt" in r.stderr
+
+
+def test_a_goal_blind_agent_navigates_as_its_explorer_does():
+    """eval --goal-blind: given a goal, the agent takes the actions its exploration policy takes without one
+    (same weights, same draws), and not those of its navigation policy."""
+    import copy
+
+    import numpy as np
+
+    from selfnav.agent.config import preset
+    from selfnav.agent.models import build_models
+    from selfnav.evaluation.agents import PolicyAgent
+
+    cfg = preset("tiny")
+    models = build_models(cfg)
+    rng = np.random.default_rng(0)
+    views = rng.integers(0, 255, (40, cfg.env.height, cfg.env.width, 3), dtype=np.uint8)
+    goal = views[-1]
+
+    def actions(agent, with_goal):
+        agent.reset()
+        return [agent.act(v, t, goal if with_goal else None) for t, v in enumerate(views)]
+
+    blind = actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3, goal_blind=True), True)
+    assert blind == actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3), False)
+    assert blind != actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3), True)
