@@ -52,6 +52,9 @@ def run_job(job: tuple, house, base: Config, es_path: str, curve_es_path: str, s
             agent, cfg = RandomAgent(seed), base
         elif name == "sptm":
             agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt"), seed=seed), base
+        elif name == "goal_blind":
+            agent = PolicyAgent.from_run(os.path.join(folder, "ours_dense"), seed=seed, goal_blind=True)
+            cfg = agent.cfg
         else:
             agent = PolicyAgent.from_run(os.path.join(folder, name), seed=seed)
             agent.name, cfg = name, agent.cfg

@@ -11,6 +11,10 @@ that the stage they differ in is compared on the same footing):
     supervised_explore  ours' R; our exploration policy rewarded +1 per new 1 m cell (topline)
     sptm                ours' R; a locomotion network trained on random walks; graph from random exploration
     random              uniformly random actions (no training)
+    goal_blind          ours_dense's explorer in the navigation phase too, never shown the goal (evaluated, not
+                        trained; `eval --goal-blind`): how much of a score comes from moving as the explorer does.
+                        Made wherever ours_dense's final checkpoint is; a seed counts as finished without it, and
+                        the report has its row when every seed of a house has it
 
 Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again; a house
 and seed with every method evaluated is reused without its checkpoints. With an archive (`--archive DIR`,
@@ -43,6 +47,8 @@ from selfnav.sim.evalset import EvalSet
 from selfnav.storage.atomic import atomic_write_text
 
 NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
+REFERENCE_METHODS = ("goal_blind",)
+"""Evaluated from another method's run, not trained, and not needed for a seed to count as finished."""
 EXPLORE_METHODS = ("ours_dense", "ec", "no_memory", "supervised_explore")
 METHODS = {
     "ours_dense": ({}, None),
@@ -171,6 +177,8 @@ def evaluate_seed(folder: str, house, base: Config, log, timer: PartTimer | None
         EvalSet.load(es_path).head(base.stages.curve_goals).save(small)
     methods = sorted(set(NAV_METHODS) | set(EXPLORE_METHODS))
     evals = [("eval", folder, m) for m in methods if not os.path.exists(eval_path(folder, m))]
+    if os.path.exists(os.path.join(folder, "ours_dense", "checkpoints", "final.pt")):
+        evals += [("eval", folder, m) for m in REFERENCE_METHODS if not os.path.exists(eval_path(folder, m))]
     curves, snaps = _cached_curves(folder), []  # a seed restored from an archive has its curves and no snapshots
     for name in CURVE_METHODS:
         found = sorted(glob.glob(os.path.join(folder, name, "checkpoints", "curve_*.pt")))
@@ -178,7 +186,8 @@ def evaluate_seed(folder: str, house, base: Config, log, timer: PartTimer | None
             curves.setdefault(name, {})
             snaps += [("curve", folder, name, p) for p in found if str(_snapshot_update(p)) not in curves[name]]
     # longest first: a navigation evaluation takes minutes, a snapshot about one, a coverage-only one seconds
-    jobs = [j for j in evals if j[2] in NAV_METHODS] + snaps + [j for j in evals if j[2] not in NAV_METHODS]
+    nav = NAV_METHODS + REFERENCE_METHODS
+    jobs = [j for j in evals if j[2] in nav] + snaps + [j for j in evals if j[2] not in nav]
 
     def done(job, res, seconds):
         if job[0] == "curve":
@@ -192,16 +201,30 @@ def evaluate_seed(folder: str, house, base: Config, log, timer: PartTimer | None
             f"{min(workers, len(jobs))} at a time")
         with timer(_part("evaluate", seed)) if timer else contextlib.nullcontext():
             run_jobs(jobs, workers, done, house=house, base=base, es_path=es_path, curve_es_path=small, seed=seed,
-                     navigate_methods=NAV_METHODS)
+                     navigate_methods=nav)
     return load_evals(folder), curves
 
 
 def load_evals(folder: str) -> dict:
-    """{method: eval result} of one house and seed, every method evaluated."""
+    """{method: eval result} of one house and seed, every method evaluated (and the reference methods that are)."""
     out = {}
-    for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS)):
+    for name in sorted(set(NAV_METHODS) | set(EXPLORE_METHODS) | set(REFERENCE_METHODS)):
+        if name in REFERENCE_METHODS and not os.path.exists(eval_path(folder, name)):
+            continue
         with open(eval_path(folder, name)) as f:
             out[name] = json.load(f)
+    return out
+
+
+def merge_house(per_seed: list[dict], log, house) -> dict:
+    """One house's {method: result merged over its seeds}; a reference method some seeds lack is left out (said)."""
+    out = {}
+    for m in per_seed[0]:
+        have = [res[m] for res in per_seed if m in res]
+        if len(have) < len(per_seed):
+            log(f"house {house}: {m} evaluated for {len(have)} of {len(per_seed)} seeds; left out of the report")
+            continue
+        out[m] = merge_seeds(have)
     return out
 
 
@@ -308,7 +331,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
             if archive is not None:
                 n = len(save_seed(folder, sf, os.path.join(archive, f"house_{house}")))
                 log(f"{_part(f'house {house}', seed)}: {n} result files kept in the archive {archive}")
-        all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
+        all_results[str(house)] = merge_house(per_seed, log, house)
         timings[str(house)] = timer.parts
     report = write_report(out, base, all_results, timings, graphs, curves, rnet)
     log(f"report written to {os.path.join(out, 'report.md')}")
@@ -341,7 +364,7 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
             continue
         es_path = check_eval_set(folder, base)
         per_seed = [load_evals(seed_folder(folder, s)) for s in done]
-        all_results[str(house)] = {m: merge_seeds([res[m] for res in per_seed]) for m in per_seed[0]}
+        all_results[str(house)] = merge_house(per_seed, log, house)
         curves[str(house)] = [_cached_curves(seed_folder(folder, s)) for s in done]
         rnet[str(house)] = [q for s in done if (q := rnet_quality(seed_folder(folder, s), log, quiet,
                                                                    cached_only=True)) is not None]

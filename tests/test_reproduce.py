@@ -250,3 +250,20 @@ def test_rnet_table_means_over_seeds_and_houses_by_hand():
     assert t["mean"]["of_ceiling"] == pytest.approx(((0.8 / 0.9 + 1.0) / 2 + 1.0) / 2)
     assert t["mean"]["roc_auc"] == pytest.approx((0.92 + 0.96) / 2)
     assert rnet_table(None) == {}
+
+
+def test_a_reference_row_some_seeds_lack_is_left_out_and_said():
+    """goal_blind is evaluated wherever ours_dense's checkpoint is; a seed restored from an archive without it still
+    counts as finished, and the house's report then leaves the row out rather than average some seeds of it."""
+    from selfnav.runtime.reproduce import merge_house
+
+    def res(spl):
+        return {"spl": spl, "success": spl, "coverage_m2": 1.0, "goals": [], "coverage_m2_episodes": []}
+
+    logs = []
+    two = merge_house([{"random": res(0.1), "goal_blind": res(0.2)}, {"random": res(0.3)}], logs.append, 7)
+    assert set(two) == {"random"} and two["random"]["spl"] == pytest.approx(0.2)
+    assert logs == ["house 7: goal_blind evaluated for 1 of 2 seeds; left out of the report"]
+    both = merge_house([{"random": res(0.1), "goal_blind": res(0.2)}, {"random": res(0.3), "goal_blind": res(0.4)}],
+                       logs.append, 7)
+    assert both["goal_blind"]["spl"] == pytest.approx(0.3) and both["goal_blind"]["n_seeds"] == 2
