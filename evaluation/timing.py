@@ -13,9 +13,10 @@ from selfnav.storage.atomic import atomic_write_text
 
 class PartTimer:
     """Wall-clock seconds per part of a house's reproduction, kept in a JSON file across reruns. Callers time a part
-    only when it runs, so a reused part keeps the time it first took. While a part runs, its elapsed time is saved
-    every `beat_s` seconds to `<file>.partial.json`; a part interrupted (even by kill -9) and resumed later counts
-    that time too, to within `beat_s`."""
+    only when it runs, so a reused part keeps the time it first took, and a finished part run again (a later
+    evaluation added to a finished seed) adds its time to it. While a part runs, its elapsed time is saved every
+    `beat_s` seconds to `<file>.partial.json`; a part interrupted (even by kill -9) and resumed later counts that
+    time too, to within `beat_s`."""
 
     def __init__(self, path: str, beat_s: float = 30.0):
         self.path, self.partial_path, self.beat_s = path, os.path.splitext(path)[0] + ".partial.json", beat_s
@@ -61,7 +62,7 @@ class PartTimer:
             th.join()
             spent = round(before + time.time() - t0, 1)
             if done:
-                self.parts[part] = spent
+                self.parts[part] = round(self.parts.get(part, 0.0) + spent, 1)
                 self.partial.pop(part, None)
                 atomic_write_text(self.path, json.dumps(self.parts, indent=1))
             else:

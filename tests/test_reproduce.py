@@ -192,6 +192,10 @@ def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tm
         with t("eval y"):
             raise KeyboardInterrupt
     assert "eval y" in json.load(open(partial)) and "eval y" not in json.load(open(path))
+    first = t.parts["train x"]
+    with PartTimer(path, beat_s=0.05)("train x"):  # a finished part run again (an evaluation added later) adds to it
+        time.sleep(0.2)
+    assert json.load(open(path))["train x"] >= first + 0.2
 
 
 def test_corrupt_timings_file_is_named(tmp_path):
