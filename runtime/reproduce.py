@@ -219,7 +219,7 @@ def load_evals(folder: str) -> dict:
 def merge_house(per_seed: list[dict], log, house) -> dict:
     """One house's {method: result merged over its seeds}; a reference method some seeds lack is left out (said)."""
     out = {}
-    for m in per_seed[0]:
+    for m in sorted({k for res in per_seed for k in res}):
         have = [res[m] for res in per_seed if m in res]
         if len(have) < len(per_seed):
             log(f"house {house}: {m} evaluated for {len(have)} of {len(per_seed)} seeds; left out of the report")

@@ -268,6 +268,8 @@ def test_a_reference_row_some_seeds_lack_is_left_out_and_said():
     two = merge_house([{"random": res(0.1), "goal_blind": res(0.2)}, {"random": res(0.3)}], logs.append, 7)
     assert set(two) == {"random"} and two["random"]["spl"] == pytest.approx(0.2)
     assert logs == ["house 7: goal_blind evaluated for 1 of 2 seeds; left out of the report"]
+    assert set(merge_house([{"random": res(0.1)}, {"random": res(0.3), "goal_blind": res(0.2)}], logs.append, 7)) \
+        == {"random"} and len(logs) == 2  # whichever seed lacks it
     both = merge_house([{"random": res(0.1), "goal_blind": res(0.2)}, {"random": res(0.3), "goal_blind": res(0.4)}],
                        logs.append, 7)
     assert both["goal_blind"]["spl"] == pytest.approx(0.3) and both["goal_blind"]["n_seeds"] == 2
