@@ -85,7 +85,7 @@ def paper_checks(table: dict, coverage: dict, table_se: dict | None = None, cove
     """The paper's claims (section 4) checked on the mean SPL and coverage: each with the measured values, whether
     it holds (None when a value is missing) and `margin_se`, the margin (left minus right side) in standard errors
     (None without errors)."""
-    spl = {m: table["spl"][m]["mean"] for m in NAV_ROWS}
+    spl = {m: table["spl"].get(m, {}).get("mean") for m in NAV_ROWS}  # a reference row may be absent
     cov = {m: coverage[m]["mean"] for m in EXPLORE_ROWS}
     spl_se = {m: (table_se or {}).get("spl", {}).get(m, {}).get("mean") for m in NAV_ROWS}
     cov_se = {m: (coverage_se or {}).get(m, {}).get("mean") for m in EXPLORE_ROWS}
