@@ -12,10 +12,17 @@ print("| run | arrivals/episode, updates 1-10 | 41-50 | entropy first / last | K
 print("|---|---|---|---|---|---|")
 for run in sys.argv[1:]:
     rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
-    nav = [r for r in rows if r.get("stage") == "navigate" and "losses/entropy" in r]
-    hits = np.array([r.get("episode/oracle_goals_reached", 0.0) for r in nav])
-    kl = np.array([r["losses/approx_kl"] for r in nav])
-    quiet = hits == 0
-    print(f"| {run} | {hits[:10].mean():.2f} | {hits[-10:].mean():.2f} | {nav[0]['losses/entropy']:.2f} / "
-          f"{nav[-1]['losses/entropy']:.2f} | {kl[quiet].mean() if quiet.any() else float('nan'):.4f} "
-          f"({quiet.sum()}) | {kl[~quiet].mean() if (~quiet).any() else float('nan'):.4f} ({(~quiet).sum()}) |")
+    nav = [r for r in rows if r.get("stage") == "navigate" and "episode/oracle_goals_reached" in r]
+    if not nav:
+        print(f"| {run} | no navigation rows with true arrivals | | | | |")
+        continue
+    hits = np.array([r["episode/oracle_goals_reached"] for r in nav])
+    cells = [f"{hits[:10].mean():.2f}", f"{hits[-10:].mean():.2f}"]
+    if all("losses/entropy" in r for r in nav):  # an archive's metrics keep only episode/ and reward/ columns
+        kl, quiet = np.array([r["losses/approx_kl"] for r in nav]), hits == 0
+        cells += [f"{nav[0]['losses/entropy']:.2f} / {nav[-1]['losses/entropy']:.2f}",
+                  f"{kl[quiet].mean() if quiet.any() else float('nan'):.4f} ({quiet.sum()})",
+                  f"{kl[~quiet].mean() if (~quiet).any() else float('nan'):.4f} ({(~quiet).sum()})"]
+    else:
+        cells += ["—", "—", "—"]
+    print(f"| {run} | " + " | ".join(cells) + " |")
