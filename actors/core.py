@@ -335,23 +335,22 @@ class ActorCore:
 
     def _set_goal(self, i: int):
         """Ours: a random SMB entry the agent does not already stand at (R(x_t, m) < tau). The supervised baseline
-        (nav_goals = evalset): a random goal of the house's eval set."""
+        (nav_goals = evalset): a random goal of the house's eval set more than 1 m (true distance) from the agent, so
+        that, as for ours, a new goal is never one it already stands at (which would pay the arrival for nothing)."""
         s, memory, rnet = self.slots[i], self.agent.memories[i], self.models["rnet"]
         goal = s.goal
         limit = goal_limit(self.cfg.stages.goal_curriculum, self.versions["navigate"],
                            "metres" if self.cfg.stages.nav_goals == "evalset" else "edges")
         if self.cfg.stages.nav_goals == "evalset":
             es = self._house_eval_set(s)
-            if limit is None:
-                k = int(self.rng.integers(len(es)))
-            else:  # the oracle baseline's curriculum uses the true distance
-                geo = s.env.unwrapped.geometry
-                here = geo.state_node(s.env.unwrapped.state)
-                field = geo.distance_field(here) if here is not None else None  # one search, not one per goal
-                d = np.array([np.inf if field is None or n is None else field[n]
-                              for n in map(geo.state_node, es.states)])
-                near = np.flatnonzero(d <= limit)
-                k = int(self.rng.choice(near if len(near) else np.arange(len(es))))
+            geo = s.env.unwrapped.geometry
+            here = geo.state_node(s.env.unwrapped.state)
+            field = geo.distance_field(here) if here is not None else None  # one search, not one per goal
+            d = np.array([np.inf if field is None or n is None else field[n] for n in map(geo.state_node, es.states)])
+            away = d > 1.0
+            near = away & (d <= limit) if limit is not None else away  # the curriculum uses the true distance
+            pool = np.flatnonzero(near) if near.any() else np.flatnonzero(away) if away.any() else np.arange(len(es))
+            k = int(self.rng.choice(pool))
             view = es.views[k]
             goal.index, goal.node, s.truth.goal_state = k, None, es.states[k]
             feat = self.agent.embed([view])[0]

@@ -220,3 +220,26 @@ def test_supervised_goal_curriculum_picks_near_eval_goals():
     es = core._eval_set
     far = max(es.states, key=lambda st: geo.geodesic(s.env.unwrapped.state, st))
     assert geo.geodesic(s.env.unwrapped.state, far) > 2.0  # so the limit did choose
+
+
+class _PickFirst:
+    def choice(self, options):
+        return options[0]
+
+    def integers(self, n):
+        return 0
+
+
+def test_a_supervised_goal_is_never_one_the_agent_stands_at():
+    """nav_goals=evalset: standing on eval goal 0 (or within 1 m of it), the next goal is another one more than 1 m
+    away, as ours never gets an SMB entry it already stands at; a first-choice draw would otherwise give goal 0."""
+    cfg = preset("tiny")
+    cfg.stages.nav_goals, cfg.stages.eval_goals = "evalset", 12
+    core = _chain_memory_actor(cfg)
+    s = core.slots[0]
+    es = core._house_eval_set(s)
+    base, geo = s.env.unwrapped, s.env.unwrapped.geometry
+    base.state = es.states[0]
+    core.rng = _PickFirst()
+    core._set_goal(0)
+    assert s.goal.index != 0 and geo.geodesic(base.state, s.truth.goal_state) > 1.0
