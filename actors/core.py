@@ -30,6 +30,10 @@ from selfnav.sim.env import make_env
 from selfnav.sim.evalset import make_eval_set
 from selfnav.sim.geometry import Coverage, HouseGeometry
 
+ARRIVAL_M = 1.0
+"""True distance within which a goal counts as reached (the paper's success radius, as the evaluation's): the
+supervised baseline's arrivals and every true-arrival statistic."""
+
 
 class _Taken(NamedTuple):
     """A step taken and waiting for its reward: x_t, the action, its log-probability and value, and t."""
@@ -347,10 +351,10 @@ class ActorCore:
             here = geo.state_node(s.env.unwrapped.state)
             field = geo.distance_field(here) if here is not None else None  # one search, not one per goal
             d = np.array([np.inf if field is None or n is None else field[n] for n in map(geo.state_node, es.states)])
-            away = d > 1.0
+            away = d > ARRIVAL_M
             near = away & (d <= limit) if limit is not None else away  # the curriculum uses the true distance
-            pool = np.flatnonzero(near) if near.any() else np.flatnonzero(away) if away.any() else np.arange(len(es))
-            k = int(self.rng.choice(pool))
+            pool = next(m for m in (near, away, np.ones(len(es), bool)) if m.any())  # each rule, while any goal meets it
+            k = int(self.rng.choice(np.flatnonzero(pool)))
             view = es.views[k]
             goal.index, goal.node, s.truth.goal_state = k, None, es.states[k]
             feat = self.agent.embed([view])[0]
@@ -402,15 +406,15 @@ class ActorCore:
             true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
             r[src["oracle_goal"]] = oracle_goal_reward(true_d)
             r[src["oracle_progress"]] = s.truth.progress(true_d)
-            if true_d < 1.0 and not s.truth.goal_arrived:
+            if true_d < ARRIVAL_M and not s.truth.goal_arrived:
                 s.truth.goal_arrived = True
                 s.stats["oracle_goals_reached"] += 1
             # ours decides it has arrived by R; the supervised baseline by the true distance it is trained on
-            reached = (true_d < 1.0) if self.cfg.stages.nav_goals == "evalset" else r[src["sparse_nav"]] > 0
+            reached = (true_d < ARRIVAL_M) if self.cfg.stages.nav_goals == "evalset" else r[src["sparse_nav"]] > 0
             s.stats["goals_reached"] += int(reached)
             if reached:  # how far from the goal the agent really was when it decided it had arrived
                 s.stats["reached_true_m"] += float(min(true_d, 100.0))
-                s.stats["reached_within_1m"] += int(true_d < 1.0)
+                s.stats["reached_within_1m"] += int(true_d < ARRIVAL_M)
         for k, j in src.items():
             s.stats["reward_" + k] += float(r[j])
         return r, reached
