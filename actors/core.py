@@ -317,12 +317,22 @@ class ActorCore:
                                  feat=k.feat)
                 if reached:
                     s.goal.index = None  # the next step sets a new goal
+                    if cfg.stages.nav_respawn:  # the next trial starts from the entrance
+                        self._respawn(i)
             self.steps_done += len(self.slots)
             if self.slots[0].t >= ep_len:
                 break
         end_values = self._end_values() if self.slots[0].t >= ep_len else None
         return [self._chunk_message(i, last=s.t >= ep_len, end_value=None if end_values is None else end_values[i])
                 for i, s in enumerate(self.slots) if len(s.out) or s.t >= ep_len]
+
+    def _respawn(self, i: int):
+        """Env i's agent back at the entrance; its SMB stays, g is of the new view (the policy's next input)."""
+        s = self.slots[i]
+        s.obs, s.info = s.env.unwrapped.respawn()
+        self.agent.g[i] = self.agent.embed([s.obs])[0]
+        state = s.env.unwrapped.state
+        s.truth.path.append((state.x, state.y))
 
     def _goals(self) -> tuple[list[np.ndarray], torch.Tensor]:
         """Every env's current goal view and its g: [E] views, [E, D]."""
@@ -351,9 +361,13 @@ class ActorCore:
             here = geo.state_node(s.env.unwrapped.state)
             field = geo.distance_field(here) if here is not None else None  # one search, not one per goal
             d = np.array([np.inf if field is None or n is None else field[n] for n in map(geo.state_node, es.states)])
-            away = d > ARRIVAL_M
+            allowed = np.ones(len(es), bool)
+            if self.cfg.stages.train_goals:
+                allowed[:] = False
+                allowed[list(self.cfg.stages.train_goals)] = True
+            away = allowed & (d > ARRIVAL_M)
             near = away & (d <= limit) if limit is not None else away  # the curriculum uses the true distance
-            pool = next(m for m in (near, away, np.ones(len(es), bool)) if m.any())  # each rule, while any goal meets it
+            pool = next(m for m in (near, away, allowed) if m.any())  # each rule, while any goal meets it
             k = int(self.rng.choice(np.flatnonzero(pool)))
             view = es.views[k]
             goal.index, goal.node, s.truth.goal_state = k, None, es.states[k]

@@ -193,6 +193,14 @@ class StageConfig:
     """Navigation updates over which training goals grow from near to any: a goal within 2 + 8 u / n memory-graph
     edges of the agent's localisation at update u (ours; the supervised baseline: within 2 + 18 u / n metres, true
     distance), then any goal. 0: none (the paper draws any goal from the start)."""
+    train_goals: tuple[int, ...] = ()
+    """The supervised baseline (nav_goals = evalset) trains on these goals of the house's eval set only (indices);
+    empty: all of them. With one goal and nav_respawn it is the simplest navigation task there is, a diagnostic of
+    what PPO learns at a budget, not the paper's method."""
+    nav_respawn: bool = False
+    """After a goal counts as reached, the agent goes back to the house's entrance and the next goal is set, so a
+    navigation phase is a row of trials from the entrance (episodic ImageGoal navigation) instead of one walk from
+    goal to goal (the paper). For diagnostics; its SMB and graph are kept."""
     eval_goals: int = 100
     """Goals in a house's eval set (the paper: 100)."""
     coverage_episodes: int = 10
@@ -252,6 +260,11 @@ class Config:
             errs.append(f"memory.tau must be in (0, 1), got {m.tau}")
         if self.stages.goal_curriculum < 0:
             errs.append(f"stages.goal_curriculum must be at least 0, got {self.stages.goal_curriculum}")
+        bad = [k for k in self.stages.train_goals if not isinstance(k, int) or not 0 <= k < self.stages.eval_goals]
+        if bad:
+            errs.append(f"stages.train_goals must be indices of the eval set's {self.stages.eval_goals} goals, got {bad}")
+        if self.stages.train_goals and self.stages.nav_goals != "evalset":
+            errs.append("stages.train_goals needs stages.nav_goals=evalset (ours draws its goals from its SMB)")
         if self.stages.curve_every < 0 or self.stages.curve_goals < 1:
             errs.append(f"stages.curve_every must be at least 0 and stages.curve_goals at least 1, got "
                         f"{self.stages.curve_every}, {self.stages.curve_goals}")
@@ -424,6 +437,8 @@ def apply_overrides(cfg: Config, items) -> Config:
         v = _json_or_text(value)
         if isinstance(d[section][name], (list, tuple)) and isinstance(v, str):  # a,b,c for a list field
             v = [_json_or_text(part.strip()) for part in v.split(",") if part.strip()]
+        elif isinstance(d[section][name], (list, tuple)) and not isinstance(v, list):  # one item of a list field
+            v = [v]
         d[section][name] = v
     try:
         return Config.from_dict(d)

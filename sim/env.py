@@ -75,6 +75,14 @@ class HouseEnv(gym.Env):
         self._obs = self._render_obs()
         return self._obs, self._info(False)
 
+    def respawn(self) -> tuple[np.ndarray, dict]:
+        """Back to the entrance within the episode (its step count runs on): the view and info there."""
+        if self._obs is None:
+            raise RuntimeError("respawn() called before reset()")
+        self.state, self.yaw = self._start
+        self._obs = self._render_obs()
+        return self._obs, self._info(False)
+
     def step(self, action):
         if not self.action_space.contains(action):
             raise ValueError(f"invalid action {action!r}: expected an integer in 0..2 "

@@ -243,3 +243,56 @@ def test_a_supervised_goal_is_never_one_the_agent_stands_at():
     core.rng = _PickFirst()
     core._set_goal(0)
     assert s.goal.index != 0 and geo.geodesic(base.state, s.truth.goal_state) > 1.0
+
+
+def test_train_goals_restrict_the_supervised_draw():
+    """stages.train_goals: the supervised baseline's goals come from those eval-set indices only."""
+    cfg = preset("tiny")
+    cfg.stages.nav_goals, cfg.stages.eval_goals = "evalset", 12
+    core = _chain_memory_actor(cfg)
+    core.rng = _PickFirst()
+    core._set_goal(0)
+    unrestricted = core.slots[0].goal.index
+    cfg.stages.train_goals = (11,)
+    assert unrestricted != 11  # so the restriction is what picks it
+    for _ in range(3):
+        core._set_goal(0)
+        assert core.slots[0].goal.index == 11
+
+
+def test_respawn_after_an_arrival_starts_the_next_trial_at_the_entrance():
+    """stages.nav_respawn: the step that reaches a goal is done, and the next step acts from the entrance's view,
+    with g of that view; the SMB is kept."""
+    cfg = preset("tiny")
+    cfg.stages.nav_respawn = True
+    core = ActorCore(cfg, 1, "r", "a0", seed=0)
+    core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
+    models = build_models(cfg)
+    for name in ("rnet", "explore", "navigate"):
+        core.apply(_weights(models, name))
+    s, base = core.slots[0], core.slots[0].env.unwrapped
+    original = core._rewards
+    seen = {}
+
+    def reach_once(i, ms, nav_phase):
+        r, _ = original(i, ms, nav_phase)
+        if nav_phase and "t" not in seen:
+            seen.update(t=s.t - 1, state=base.state, memory=core.agent.memories[i].size)
+            return r, True
+        return r, False
+
+    core._rewards = reach_once
+    rows = {k: [] for k in ("obs", "dones", "t")}
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks = core.collect()
+        for c in chunks:
+            for k in rows:
+                rows[k].append(c.arrays[k])
+    obs, dones, t = (np.concatenate(rows[k]) for k in ("obs", "dones", "t"))
+    k = int(np.flatnonzero(t == seen["t"])[0])
+    assert seen["state"] != base._start[0]  # it was away from the entrance when it arrived
+    assert dones[k] and dones.sum() == 1
+    entrance = base.render_view(*base._start)
+    assert np.array_equal(obs[k + 1], entrance)  # the next trial acts from the entrance
+    assert core.agent.memories[0].size >= seen["memory"]  # the SMB was kept

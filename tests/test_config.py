@@ -91,6 +91,16 @@ def test_a_list_field_takes_json_or_commas():
         apply_overrides(cfg, ["stages.navigate_rewards=oracle_gaol,oracle_progress"])
 
 
+def test_train_goals_take_one_index_or_many_and_name_a_bad_one():
+    cfg = apply_overrides(preset("cpu"), ["stages.nav_goals=evalset"])
+    assert apply_overrides(cfg, ["stages.train_goals=2"]).stages.train_goals == (2,)  # one number: a list of one
+    assert apply_overrides(cfg, ["stages.train_goals=2,5"]).stages.train_goals == (2, 5)
+    with pytest.raises(ValueError, match=r"eval set's 100 goals, got \[100\]"):
+        apply_overrides(cfg, ["stages.train_goals=100"])
+    with pytest.raises(ValueError, match="needs stages.nav_goals=evalset"):
+        apply_overrides(preset("cpu"), ["stages.train_goals=2"])
+
+
 @pytest.mark.parametrize("nav_init", ["cnn", "explore"])
 def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path, nav_init):
     from selfnav.learner.core import LearnerCore
