@@ -28,8 +28,12 @@ def package_view(dest: str, copy: bool = False) -> str:
         if package == "selfnav":
             os.makedirs(path)
             for name in os.listdir(os.path.join(ROOT, folder)):
-                if name.endswith(".py"):
-                    os.symlink(os.path.join(ROOT, folder, name), os.path.join(path, name))
+                src = os.path.join(ROOT, folder, name)
+                own_package = not os.path.islink(src) and os.path.isfile(os.path.join(src, "__init__.py"))
+                if own_package and copy:  # a subpackage that lives in selfnav/ itself (selfnav.cli)
+                    shutil.copytree(src, os.path.join(path, name), ignore=shutil.ignore_patterns("__pycache__"))
+                elif name.endswith(".py") or own_package:
+                    os.symlink(src, os.path.join(path, name))
         elif copy:
             shutil.copytree(os.path.join(ROOT, folder), path, ignore=shutil.ignore_patterns("__pycache__"))
         else:

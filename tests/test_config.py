@@ -36,22 +36,22 @@ def test_overrides_from_the_environment_come_before_set(monkeypatch):
     """SELFNAV_SET (compose's SET) holds space-separated items applied before --set: a --set of the same field wins."""
     import argparse
 
-    from selfnav.cli import _cfg_args, _config
+    from selfnav.cli.common import cfg_args, config_of
 
     p = argparse.ArgumentParser()
-    _cfg_args(p)
+    cfg_args(p)
     monkeypatch.setenv("SELFNAV_SET", "stages.explore_updates=7 runtime.checkpoint_every=3")
-    cfg = _config(p.parse_args(["--preset", "tiny", "--set", "stages.explore_updates=9"]))
+    cfg = config_of(p.parse_args(["--preset", "tiny", "--set", "stages.explore_updates=9"]))
     assert cfg.stages.explore_updates == 9 and cfg.runtime.checkpoint_every == 3
     monkeypatch.setenv("SELFNAV_SET", " ")  # compose's blank default
-    assert _config(p.parse_args(["--preset", "tiny"])) == preset("tiny")
+    assert config_of(p.parse_args(["--preset", "tiny"])) == preset("tiny")
     monkeypatch.setenv("SELFNAV_SET", "stages.nonsense=1")
     with pytest.raises(SystemExit, match="invalid configuration: 'stages.nonsense=1': expected SECTION.FIELD=VALUE"):
-        _config(p.parse_args(["--preset", "tiny"]))
+        config_of(p.parse_args(["--preset", "tiny"]))
 
 
 def test_actor_seed_auto_draws_a_fresh_seed_and_a_bad_one_is_named():
-    from selfnav.cli import actor_seed_arg
+    from selfnav.cli.common import actor_seed_arg
 
     assert actor_seed_arg("17") == 17
     seeds = {actor_seed_arg("auto") for _ in range(20)}

@@ -52,4 +52,4 @@ def test_the_wheel_installs_one_import_name(tmp_path):
     for sub in FOLDERS:
         if sub != "selfnav":
             assert f"selfnav/{sub}/__init__.py" in names
-    assert "selfnav/cli.py" in names and "selfnav/actors/core.py" in names and "selfnav/sim/env.py" in names
+    assert "selfnav/cli/__init__.py" in names and "selfnav/actors/core.py" in names and "selfnav/sim/env.py" in names
