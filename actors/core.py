@@ -361,10 +361,8 @@ class ActorCore:
             here = geo.state_node(s.env.unwrapped.state)
             field = geo.distance_field(here) if here is not None else None  # one search, not one per goal
             d = np.array([np.inf if field is None or n is None else field[n] for n in map(geo.state_node, es.states)])
-            allowed = np.ones(len(es), bool)
-            if self.cfg.stages.train_goals:
-                allowed[:] = False
-                allowed[list(self.cfg.stages.train_goals)] = True
+            chosen = self.cfg.stages.train_goals
+            allowed = np.isin(np.arange(len(es)), chosen) if chosen else np.ones(len(es), bool)
             away = allowed & (d > ARRIVAL_M)
             near = away & (d <= limit) if limit is not None else away  # the curriculum uses the true distance
             pool = next(m for m in (near, away, allowed) if m.any())  # each rule, while any goal meets it

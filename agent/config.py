@@ -262,7 +262,8 @@ class Config:
             errs.append(f"stages.goal_curriculum must be at least 0, got {self.stages.goal_curriculum}")
         bad = [k for k in self.stages.train_goals if not isinstance(k, int) or not 0 <= k < self.stages.eval_goals]
         if bad:
-            errs.append(f"stages.train_goals must be indices of the eval set's {self.stages.eval_goals} goals, got {bad}")
+            errs.append(f"stages.train_goals must be indices of the eval set's {self.stages.eval_goals} goals, got "
+                        f"{bad}")
         if self.stages.train_goals and self.stages.nav_goals != "evalset":
             errs.append("stages.train_goals needs stages.nav_goals=evalset (ours draws its goals from its SMB)")
         if self.stages.curve_every < 0 or self.stages.curve_goals < 1:

@@ -261,8 +261,8 @@ def test_train_goals_restrict_the_supervised_draw():
 
 
 def test_respawn_after_an_arrival_starts_the_next_trial_at_the_entrance():
-    """stages.nav_respawn: the step that reaches a goal is done, and the next step acts from the entrance's view,
-    with g of that view; the SMB is kept."""
+    """stages.nav_respawn: the step that reaches a goal is done, the next step acts from the entrance's view, and
+    the SMB is kept."""
     cfg = preset("tiny")
     cfg.stages.nav_respawn = True
     core = ActorCore(cfg, 1, "r", "a0", seed=0)

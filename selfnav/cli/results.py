@@ -1,4 +1,5 @@
-"""Subcommands on runs and their results: evaluation, the memory graph, the whole reproduction, the dashboard, and wire recordings."""
+"""Subcommands on runs and their results: evaluation, the memory graph, the whole reproduction, the dashboard,
+and wire recordings."""
 
 from __future__ import annotations
 
@@ -41,8 +42,8 @@ def cmd_eval(a) -> int:
     if a.json:
         print(json.dumps({k: v for k, v in res.items() if k != "goals"}, indent=1))
     else:
-        print(f"{res['method']}: success {res['success']:.3f}  SPL {res['spl']:.3f}  coverage {res['coverage_m2']:.1f} m2"
-              f"  ({res['n_goals']} goals, {res['episodes']} episodes)")
+        print(f"{res['method']}: success {res['success']:.3f}  SPL {res['spl']:.3f}  "
+              f"coverage {res['coverage_m2']:.1f} m2  ({res['n_goals']} goals, {res['episodes']} episodes)")
     return 0
 
 
@@ -135,8 +136,8 @@ def add_commands(sub) -> None:
                     help="navigate with the run's exploration policy, never shown the goal (a reference: how much of "
                     "the score comes from moving as the explorer does); the result goes to RUN/eval_goal_blind.json")
     ev.add_argument("--checkpoint", default=None, metavar="FILE",
-                    help="evaluate this checkpoint's policies (e.g. RUN/checkpoints/curve_00020.pt) instead of the final "
-                    "ones; the result goes to RUN/eval_<name>.json")
+                    help="evaluate this checkpoint's policies (e.g. RUN/checkpoints/curve_00020.pt) instead of the "
+                    "final ones; the result goes to RUN/eval_<name>.json")
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--threads", type=at_least_one, default=2)
     ev.add_argument("--json", action="store_true")

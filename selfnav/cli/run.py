@@ -1,4 +1,5 @@
-"""Training subcommands: `selfnav train` (a whole run on this machine) and the processes it starts, learner, actor and router, for compose or by hand; and `selfnav auth`, the credentials they present."""
+"""Training subcommands: `selfnav train` (a whole run on this machine) and the processes it starts, learner, actor
+and router, for compose or by hand; and `selfnav auth`, the credentials they present."""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ import os
 import sys
 import time
 
-from selfnav.cli.common import (actor_seed_arg, at_least_one, auth_args, cfg_args, cfg_argv, config_of, device_arg, devices_of, init_args,
-                                init_of, rerun_arg, zenoh_settings)
+from selfnav.cli.common import (actor_seed_arg, at_least_one, auth_args, cfg_args, cfg_argv, config_of, device_arg,
+                                devices_of, init_args, init_of, rerun_arg, zenoh_settings)
 
 
 def cmd_train(a) -> int:
@@ -95,8 +96,8 @@ def cmd_actor(a) -> int:
     seed = actor_seed_arg(a.seed)
     print(f"actor {ident}: seed {seed}", file=sys.stderr)
     run_actor(config_of(a), a.house, a.run, ident, a.connect, seed=seed,
-              settings=zenoh_settings(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun, device=devices_of(a)[0],
-              record_episodes=a.record)
+              settings=zenoh_settings(a, mode=a.zenoh_mode, connect=[a.connect]), rerun=a.rerun,
+              device=devices_of(a)[0], record_episodes=a.record)
     return 0
 
 
