@@ -17,6 +17,7 @@ import numpy as np
 
 from selfnav.evaluation.agents import PolicyAgent, RandomAgent
 from selfnav.evaluation.episodes import SUCCESS_RADIUS
+from selfnav.evaluation.metrics import goal_columns, spl_terms, standard_error, success_rate
 from selfnav.evaluation.run_eval import agent_cfg, eval_env
 from selfnav.sim.evalset import EvalSet
 
@@ -40,8 +41,7 @@ def trial(env, agent, goal, view, steps: int, seed: int) -> dict:
         used += 1
         walked += math.hypot(base.state.x - x0, base.state.y - y0)
         reached = dist() <= SUCCESS_RADIUS
-    spl = float(reached) * start_d / max(walked, start_d) if start_d > 0 else float(reached)
-    return {"success": bool(reached), "spl": spl, "steps": used, "shortest_m": start_d}
+    return {"success": bool(reached), "shortest_m": start_d, "walked_m": walked, "steps": used}
 
 
 def main(argv=None) -> int:
@@ -61,13 +61,14 @@ def main(argv=None) -> int:
     goals = sorted({k for g in a.goals for k in goal_indices(g)})
     rows = {k: [trial(env, agent, es.states[k], es.views[k], a.steps, seed=1000 * k + i) for i in range(a.trials)]
             for k in goals}
-    per_goal = {k: {"success": float(np.mean([r["success"] for r in v])), "spl": float(np.mean([r["spl"] for r in v])),
+    per_goal = {k: {"success": success_rate(goal_columns(v)[0]), "spl": float(np.mean(spl_terms(*goal_columns(v)))),
                     "steps": float(np.mean([r["steps"] for r in v])), "shortest_m": v[0]["shortest_m"]}
                 for k, v in rows.items()}
     flat = [r for v in rows.values() for r in v]
+    terms = spl_terms(*goal_columns(flat))  # the evaluation's SPL, one term per trial
     res = {"run": a.run, "agent": "random" if a.random else "run", "trials_per_goal": a.trials, "steps": a.steps,
-           "success": float(np.mean([r["success"] for r in flat])), "spl": float(np.mean([r["spl"] for r in flat])),
-           "spl_se": float(np.std([r["spl"] for r in flat], ddof=1) / math.sqrt(len(flat))), "per_goal": per_goal}
+           "success": success_rate(goal_columns(flat)[0]), "spl": float(np.mean(terms)),
+           "spl_se": standard_error(terms), "per_goal": per_goal}
     if a.json:
         with open(a.json, "w") as f:
             json.dump(res, f, indent=1)
