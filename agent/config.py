@@ -140,6 +140,15 @@ class PPOConfig:
     presets whose navigation budget is far below the paper's; the cpu preset's value says what measured it."""
     navigate_clip: float | None = None
     """The navigation stage's PPO clipping (None: clip, as the paper)."""
+    hindsight_coef: float = 0.0
+    """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
+    x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
+    the goal, and the policy is trained by cross-entropy to take the action it took, pi(a_t | x_t, x*=x_u) (goal-
+    conditioned supervised learning, Ghosh et al. 2021). It gives the goal's input weights a dense signal that the
+    sparse reward does not (`learner.ppo.hindsight_goals`)."""
+    hindsight_horizon: int = 30
+    """The latest future step a hindsight goal is drawn from (uniform over 1..horizon steps ahead, within the
+    current goal's segment: not across an arrival, a goal switch or a respawn)."""
     adv_norm: str = "batch"
     """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
     batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a
@@ -303,6 +312,9 @@ class Config:
             v = getattr(pp, name)
             if v is not None and not 0 < v < 1:
                 errs.append(f"ppo.{name} must be in (0, 1), got {v}")
+        if not pp.hindsight_coef >= 0 or pp.hindsight_horizon < 1:
+            errs.append(f"ppo.hindsight_coef must be at least 0 and ppo.hindsight_horizon at least 1, got "
+                        f"{pp.hindsight_coef}, {pp.hindsight_horizon}")
         if pp.adv_norm not in ("batch", "running"):
             errs.append(f"ppo.adv_norm must be batch or running, got {pp.adv_norm!r}")
         st = self.stages

@@ -132,6 +132,47 @@ def scale_advantages(adv: torch.Tensor, valid: torch.Tensor, mode: str, moments:
     return normalise_advantages(adv, valid, moments.std)
 
 
+def hindsight_goals(dones: torch.Tensor, valid: torch.Tensor, horizon: int,
+                    generator: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """Hindsight goals over [E, T]: for step t, u = t + k with k uniform over 1..min(horizon, end_t - t), end_t the
+    last step of t's goal segment (the first step >= t that is done: an arrival, a goal switch, a respawn or the
+    episode's end), so that the agent went from x_t to x_u along its own path without a jump. Returns (u [E, T]
+    int64, mask [E, T] bool): mask is False where t has no later step in its segment, or t or u is not valid (u = t
+    there)."""
+    E, T = dones.shape
+    end = torch.empty(E, T, dtype=torch.long, device=dones.device)
+    nxt = torch.full((E,), T - 1, dtype=torch.long, device=dones.device)
+    for t in reversed(range(T)):
+        nxt = torch.where(dones[:, t], torch.full_like(nxt, t), nxt)
+        end[:, t] = nxt
+    t_idx = torch.arange(T, device=dones.device)[None].expand(E, T)
+    room = (end - t_idx).clamp(max=horizon)
+    draw = torch.rand(E, T, generator=generator).to(dones.device)
+    k = 1 + torch.minimum((draw * room).long(), (room - 1).clamp(min=0))
+    u = torch.where(room >= 1, t_idx + k, t_idx)
+    rows = torch.arange(E, device=dones.device)[:, None]
+    mask = valid & (room >= 1) & valid[rows, u]
+    return torch.where(mask, u, t_idx), mask
+
+
+def hindsight_loss(policy: nn.Module, mb: dict) -> tuple[torch.Tensor, torch.Tensor]:
+    """Goal-conditioned supervised learning on the agent's own steps: -log pi(a_t | x_t, x* = x_u) averaged over
+    mb["hind_mask"], each step's goal being the view x_u (and g(x_u) for a policy that sees g) it reached u - t
+    steps later (`hindsight_goals`). Returns (loss, the share of those steps whose most likely action is a_t)."""
+    E = mb["obs"].shape[0]
+    rows = torch.arange(E, device=mb["obs"].device)[:, None]
+    u = mb["hind_u"]
+    goal_feat = mb["feat"][rows, u] if "feat" in mb else None
+    logits, _ = policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), mb["obs"][rows, u],
+                       mb.get("feat"), goal_feat, None)
+    logp = torch.log_softmax(logits, -1).gather(-1, mb["actions"][..., None]).squeeze(-1)
+    w = mb["hind_mask"].to(logp.dtype)
+    n = w.sum().clamp(min=1.0)
+    with torch.no_grad():
+        acc = ((logits.argmax(-1) == mb["actions"]).to(w.dtype) * w).sum() / n
+    return -(logp * w).sum() / n, acc
+
+
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None,
                moments: RunningMoments | None = None) -> dict:
     """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes; advantages scaled
@@ -143,8 +184,13 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
         raw_std = float(adv[batch["valid"]].std()) if int(batch["valid"].sum()) > 1 else math.nan
         adv = scale_advantages(adv, batch["valid"], cfg.adv_norm, moments)
     data = {**batch, "adv": adv, "ret": ret}
+    hindsight = cfg.hindsight_coef > 0 and "goal_images" in batch  # navigation policies only
+    if hindsight:
+        data["hind_u"], data["hind_mask"] = hindsight_goals(batch["dones"], batch["valid"], cfg.hindsight_horizon,
+                                                            generator)
     E = batch["actions"].shape[0]
-    stats: dict[str, list[float]] = {k: [] for k in PPOLoss._fields}
+    stats: dict[str, list[float]] = {k: [] for k in (*PPOLoss._fields, *(("hindsight", "hindsight_acc")
+                                                                          if hindsight else ()))}
     norms: list[float] = []
     # Scored as the actors act, with dropout off: with it on in the update only, the ratio is not 1 before any step
     # and clipping drops gradients for no reason. (The policies hold no batch norm, so eval() changes dropout only.)
@@ -157,14 +203,20 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
             dist = torch.distributions.Categorical(logits=logits)
             loss = ppo_loss(dist.log_prob(mb["actions"]), mb["logp"], mb["adv"], value, mb["ret"], dist.entropy(),
                             mb["valid"], cfg.clip, cfg.value_coef, cfg.entropy_coef)
+            total = loss.total
+            if hindsight:
+                h_loss, h_acc = hindsight_loss(policy, mb)
+                total = total + cfg.hindsight_coef * h_loss
+                stats["hindsight"].append(float(h_loss.detach()))
+                stats["hindsight_acc"].append(float(h_acc))
             opt.zero_grad(set_to_none=True)
-            loss.total.backward()
+            total.backward()
             norms.append(float(nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)))
             opt.step()
             sched.step()
             for k, val in zip(PPOLoss._fields, loss):
                 stats[k].append(float(val.detach()))
-    out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}
+    out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}  # total: PPO's own, without hindsight
     out["losses/grad_norm"] = sum(norms) / len(norms)  # before clipping: above max_grad_norm, the clip acted
     out["losses/grad_clipped"] = sum(n > cfg.max_grad_norm for n in norms) / len(norms)
     out["losses/explained_variance"] = _explained_variance(batch["values"], ret, batch["valid"])

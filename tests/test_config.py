@@ -76,6 +76,11 @@ def test_the_navigation_stage_takes_its_own_lr_and_clip_where_set(tmp_path):
         Config.from_dict(d)
     assert "ppo.navigate_clip must be in (0, 1), got 1.5" in str(e.value)
     assert "ppo.navigate_lr must be at least 0, got -1" in str(e.value)
+    d = cfg.to_dict()
+    d["ppo"]["hindsight_coef"], d["ppo"]["hindsight_horizon"] = -0.5, 0
+    with pytest.raises(ValueError, match=r"ppo.hindsight_coef must be at least 0 and ppo.hindsight_horizon at least "
+                                         r"1, got -0.5, 0"):
+        Config.from_dict(d)
 
 
 def test_a_list_field_takes_json_or_commas():

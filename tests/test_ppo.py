@@ -5,8 +5,9 @@ import torch
 
 from selfnav.agent.config import preset
 from selfnav.agent.nets import make_policy
-from selfnav.learner.ppo import (RunningMoments, _explained_variance, gae, make_optimizer, normalise_advantages,
-                                 policy_forward, ppo_loss, ppo_update, scale_advantages)
+from selfnav.learner.ppo import (RunningMoments, _explained_variance, gae, hindsight_goals, hindsight_loss,
+                                 make_optimizer, normalise_advantages, policy_forward, ppo_loss, ppo_update,
+                                 scale_advantages)
 
 
 def _slow_gae(r, v, d, last, gamma, lam):
@@ -442,3 +443,87 @@ def test_running_scale_makes_a_small_step_on_a_batch_without_reward():
     batch_kl, running_kl = _no_reward_kl("batch"), _no_reward_kl("running")
     assert batch_kl > 1e-6
     assert running_kl < batch_kl / 20
+
+
+def _slow_hindsight_room(dones, valid, horizon):
+    """By the definition: how many later steps of t's goal segment a hindsight goal may be drawn from."""
+    E, T = dones.shape
+    room = torch.zeros(E, T, dtype=torch.long)
+    for e in range(E):
+        for t in range(T):
+            end = next((s for s in range(t, T) if dones[e, s]), T - 1)
+            room[e, t] = min(horizon, end - t)
+    return room
+
+
+def test_hindsight_goals_stay_in_their_segment_and_cover_the_horizon():
+    """u - t is in 1..min(horizon, steps left in t's goal segment), never past a done (an arrival or a respawn:
+    the path from x_t to x_u has no jump), and every such distance is drawn; steps with no later step in their
+    segment, invalid steps and steps whose u would be invalid are masked."""
+    g = torch.Generator().manual_seed(0)
+    dones = torch.zeros(3, 40, dtype=torch.bool)
+    dones[0, [4, 5, 30]] = True
+    dones[1, 39] = True
+    dones[2, 10] = True  # row 2 then runs to the end with no done (only hand-made batches do)
+    valid = torch.ones(3, 40, dtype=torch.bool)
+    valid[1, 20] = False
+    room = _slow_hindsight_room(dones, valid, horizon=7)
+    seen = set()
+    for _ in range(200):
+        u, mask = hindsight_goals(dones, valid, 7, g)
+        t = torch.arange(40)[None].expand(3, 40)
+        k = u - t
+        assert bool((k[mask] >= 1).all()) and bool((k[mask] <= room[mask]).all())
+        assert bool((u[~mask] == t[~mask]).all())
+        rows = torch.arange(3)[:, None]
+        assert bool(valid[rows, u][mask].all()) and not bool((mask & ~(valid & (room >= 1))).any())
+        window_valid = torch.tensor([[bool(valid[e, tt + 1:tt + 1 + room[e, tt]].all()) for tt in range(40)]
+                                     for e in range(3)])
+        assert bool(mask[valid & (room >= 1) & window_valid].all())  # masked only for a reason
+        seen |= {(int(e), int(kk)) for e, kk in zip(*torch.where(mask)) for kk in [k[e, kk]]}
+    assert not mask[0, 4] and not mask[0, 5] and not mask[0, 30] and not mask[1, 20] and not mask[1, 39]
+    assert {kk for e, kk in seen if e == 1} == set(range(1, 8))  # the whole horizon is drawn
+
+
+def _goal_shows_the_action_batch(cfg, E=8, T=24):
+    """A navigation batch where the view after step t is coloured by the action taken at t (red, green, blue) and
+    no reward is paid: the one-step hindsight goal x_{t+1} tells the action, the true goal and the reward do not."""
+    g = torch.Generator().manual_seed(2)
+    H, W = cfg.env.height, cfg.env.width
+    actions = torch.randint(0, 3, (E, T), generator=g)
+    obs = torch.zeros(E, T, H, W, 3, dtype=torch.uint8)
+    obs[:, 0] = 128
+    for t in range(1, T):
+        obs[torch.arange(E), t, :, :, actions[:, t - 1]] = 255
+    b = {"obs": obs, "actions": actions, "logp": torch.full((E, T), -math.log(3)), "values": torch.zeros(E, T),
+         "rewards": torch.zeros(E, T), "dones": torch.zeros(E, T, dtype=torch.bool),
+         "valid": torch.ones(E, T, dtype=torch.bool), "t": torch.arange(T).repeat(E, 1), "last_value": torch.zeros(E),
+         "mem": torch.zeros(E, 1, 8), "mem_step": torch.full((E, 1), -1),
+         "goal_images": torch.randint(0, 255, (E, 1, H, W, 3), dtype=torch.uint8, generator=g),
+         "goal_id": torch.zeros(E, T, dtype=torch.long)}
+    b["dones"][:, -1] = True
+    return b
+
+
+@pytest.mark.parametrize("kind", ["navigate", "navigate_ff"])
+def test_hindsight_loss_teaches_the_goal_and_is_off_at_zero(kind):
+    """With ppo.hindsight_coef > 0 the navigation policy learns, from its own steps alone, to take the action that
+    leads to the view it is given as goal; at 0 the same updates leave that unlearnt."""
+    accs = {}
+    for coef in (0.0, 1.0):
+        cfg = preset("tiny")
+        cfg.policy.dropout = 0.0
+        cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr, cfg.ppo.warmup_steps = 4, 2, 3e-3, 1
+        cfg.ppo.hindsight_coef, cfg.ppo.hindsight_horizon = coef, 1
+        torch.manual_seed(0)
+        pol = make_policy(kind, cfg, mem_dim=8)
+        b = _goal_shows_the_action_batch(cfg)
+        opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+        for _ in range(15):
+            stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+        assert ("losses/hindsight" in stats) == (coef > 0)
+        u, mask = hindsight_goals(b["dones"], b["valid"], 1)
+        with torch.no_grad():
+            _, acc = hindsight_loss(pol.eval(), {**b, "hind_u": u, "hind_mask": mask})
+        accs[coef] = float(acc)
+    assert accs[1.0] > 0.9 and accs[0.0] < 0.6, accs

@@ -1,0 +1,30 @@
+#!/bin/bash
+# Session 15: does a self-supervised hindsight loss (ppo.hindsight_coef: the policy learns to take the action it
+# took toward a view it went on to see) make the navigation policy use its goal? The same setting as session 14's
+# diagnostic (chain_s14.sh: the supervised baseline, oracle reward, no exploration phase, respawn, 50 updates from
+# session 12's base on development house 2, one actor and one learner thread), with the loss on.
+cd /work/main
+source .venv/bin/activate
+export OMP_NUM_THREADS=1
+BASE=runs/dev_h2_base/checkpoints/final.pt
+SUP="--set stages.navigate_policy=ff --set stages.nav_goals=evalset --set stages.nav_respawn=true --set stages.nav_explore_steps=0 --set stages.navigate_rewards=oracle_goal"
+one() {  # name, overrides...
+  name=$1; shift
+  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --actors 1 --threads 1 --no-progress $SUP "$@" > runs/h2_$name.log 2>&1
+  echo "$(date +%T) $name done"
+}
+trials() {  # name: session 14's trials from the entrance
+  for g in "1-10 20" "11-30 10"; do
+    set -- $g
+    [ -f docs/results/nav_dev_h2/s15/${name}_$1.json ] || python docs/results/nav_dev_h2/entrance_trials.py runs/h2_$name --eval-set runs/dev_h2_base/evalset.npz --goals $1 --trials $2 --json docs/results/nav_dev_h2/s15/${name}_$1.json
+  done
+}
+mkdir -p docs/results/nav_dev_h2/s15
+for item in ${RUNS:-g100h g10h}; do
+  case $item in
+    g100h) one g100h --set ppo.hindsight_coef=1 ;;  # all 100 goals, horizon 30
+    g10h) one g10h --set stages.train_goals=1,2,3,4,5,6,7,8,9,10 --set ppo.hindsight_coef=1 ;;
+  esac
+  name=$item; trials
+done
+echo "$(date +%T) chain finished"
