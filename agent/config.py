@@ -144,8 +144,9 @@ class PPOConfig:
     """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
     x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
     the goal, and the policy is trained by cross-entropy to take the action it took, pi(a_t | x_t, x*=x_u) (goal-
-    conditioned supervised learning, Ghosh et al. 2021). It gives the goal's input weights a dense signal that the
-    sparse reward does not (`learner.ppo.hindsight_goals`)."""
+    conditioned supervised learning, Ghosh et al. 2021), a dense signal for the goal's input weights
+    (`learner.ppo.hindsight_goals`). Measured at weight 1, horizon 30, on house 2 at the cpu budget, it taught no
+    use of the goal and cost SPL (docs/results/nav_dev_h2/, session 15): off in every preset."""
     hindsight_horizon: int = 30
     """The latest future step a hindsight goal is drawn from (uniform over 1..horizon steps ahead, within the
     current goal's segment: not across an arrival, a goal switch or a respawn)."""

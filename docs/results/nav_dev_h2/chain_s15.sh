@@ -14,8 +14,8 @@ one() {  # name, overrides...
   echo "$(date +%T) $name done"
 }
 trials() {  # name: session 14's trials from the entrance
-  for g in "1-10 20" "11-30 10"; do
-    set -- $g
+  for g in ${TRIALS:-1-10:20 11-30:10}; do  # goals:trials per goal
+    set -- ${g/:/ }
     [ -f docs/results/nav_dev_h2/s15/${name}_$1.json ] || python docs/results/nav_dev_h2/entrance_trials.py runs/h2_$name --eval-set runs/dev_h2_base/evalset.npz --goals $1 --trials $2 --json docs/results/nav_dev_h2/s15/${name}_$1.json
   done
 }
@@ -24,6 +24,9 @@ for item in ${RUNS:-g100h g10h}; do
   case $item in
     g100h) one g100h --set ppo.hindsight_coef=1 ;;  # all 100 goals, horizon 30
     g10h) one g10h --set stages.train_goals=1,2,3,4,5,6,7,8,9,10 --set ppo.hindsight_coef=1 ;;
+    g100h5) one g100h5 --set ppo.hindsight_coef=1 --set ppo.hindsight_horizon=5 ;;
+    g100g) one g100g --set policy.see_g=true ;;  # the control of g100hg: g features, no hindsight
+    g100hg) one g100hg --set policy.see_g=true --set ppo.hindsight_coef=1 ;;
   esac
   name=$item; trials
 done
