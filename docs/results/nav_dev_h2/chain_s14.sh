@@ -4,16 +4,7 @@
 # (feed-forward, oracle reward), from session 12's base (R and explorer; the explorer is not used: no exploration
 # phase). One actor and one learner thread. fix2 ran beside the deciding reproduction's SPTM (which it slowed
 # several times); the others alone.
-cd /work/main
-source .venv/bin/activate
-export OMP_NUM_THREADS=1
-BASE=runs/dev_h2_base/checkpoints/final.pt
-SUP="--set stages.navigate_policy=ff --set stages.nav_goals=evalset --set stages.nav_respawn=true --set stages.nav_explore_steps=0"
-one() {  # name, overrides...
-  name=$1; shift
-  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --actors 1 --threads 1 --no-progress $SUP "$@" > runs/h2_$name.log 2>&1
-  echo "$(date +%T) $name done"
-}
+source "$(dirname "$0")/chain_lib.sh"
 for item in ${RUNS:-fix2 g10 g100}; do
   case $item in
     fix2) one fix2 --set stages.train_goals=2 --set stages.navigate_rewards=oracle_goal ;;  # 8.1 m from the entrance

@@ -3,16 +3,8 @@
 # took toward a view it went on to see) make the navigation policy use its goal? The same setting as session 14's
 # diagnostic (chain_s14.sh: the supervised baseline, oracle reward, no exploration phase, respawn, 50 updates from
 # session 12's base on development house 2, one actor and one learner thread), with the loss on.
-cd /work/main
-source .venv/bin/activate
-export OMP_NUM_THREADS=1
-BASE=runs/dev_h2_base/checkpoints/final.pt
-SUP="--set stages.navigate_policy=ff --set stages.nav_goals=evalset --set stages.nav_respawn=true --set stages.nav_explore_steps=0 --set stages.navigate_rewards=oracle_goal"
-one() {  # name, overrides...
-  name=$1; shift
-  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --actors 1 --threads 1 --no-progress $SUP "$@" > runs/h2_$name.log 2>&1
-  echo "$(date +%T) $name done"
-}
+source "$(dirname "$0")/chain_lib.sh"
+SUP="$SUP --set stages.navigate_rewards=oracle_goal"
 trials() {  # name: session 14's trials from the entrance
   for g in ${TRIALS:-1-10:20 11-30:10}; do  # goals:trials per goal
     set -- ${g/:/ }
