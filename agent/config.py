@@ -150,6 +150,12 @@ class PPOConfig:
     hindsight_horizon: int = 30
     """The latest future step a hindsight goal is drawn from (uniform over 1..horizon steps ahead, within the
     current goal's segment: not across an arrival, a goal switch or a respawn)."""
+    explorer_kl_coef: float = 0.0
+    """Weight of a penalty KL(pi_nav || pi_explore) on the navigation policy, each step's action distribution held
+    near the trained explorer's on the same view and memory (not in the paper; 0: off). The explorer ignoring its goal
+    scores as much SPL as the trained navigators at the cpu budget (docs/results/repro_cpu2_h78/, house 8), and
+    navigation training moves the policy away from it; the penalty keeps what it does well while PPO learns the
+    goal (`learner.ppo.reference_kl`)."""
     adv_norm: str = "batch"
     """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
     batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a
@@ -316,6 +322,8 @@ class Config:
         if not pp.hindsight_coef >= 0 or pp.hindsight_horizon < 1:
             errs.append(f"ppo.hindsight_coef must be at least 0 and ppo.hindsight_horizon at least 1, got "
                         f"{pp.hindsight_coef}, {pp.hindsight_horizon}")
+        if not pp.explorer_kl_coef >= 0:
+            errs.append(f"ppo.explorer_kl_coef must be at least 0, got {pp.explorer_kl_coef}")
         if pp.adv_norm not in ("batch", "running"):
             errs.append(f"ppo.adv_norm must be batch or running, got {pp.adv_norm!r}")
         st = self.stages

@@ -267,7 +267,8 @@ class LearnerCore:
                                 self.adv_moments[name].state()))
         t0 = time.perf_counter()
         stats = ppo_update(self.models[name], opt, sched, batch, self.cfg.ppo.for_stage(name),
-                           moments=self.adv_moments[name])
+                           moments=self.adv_moments[name],
+                           reference=self.models["explore"] if name == "navigate" else None)
         update_s = time.perf_counter() - t0
         if not _finite(self.models[name]):  # never published, never checkpointed: back to the weights before it
             self.models[name].load_state_dict(before[0])

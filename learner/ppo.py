@@ -173,11 +173,21 @@ def hindsight_loss(policy: nn.Module, mb: dict) -> tuple[torch.Tensor, torch.Ten
     return -(logp * w).sum() / n, acc
 
 
+def reference_kl(logits: torch.Tensor, ref_logits: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+    """KL(pi || pi_ref) per step, sum_a pi(a) (log pi(a) - log pi_ref(a)), averaged over the valid steps."""
+    logp, ref = torch.log_softmax(logits, -1), torch.log_softmax(ref_logits, -1)
+    kl = (logp.exp() * (logp - ref)).sum(-1)
+    w = valid.to(kl.dtype)
+    return (kl * w).sum() / w.sum().clamp(min=1.0)
+
+
 def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch.Generator | None = None,
-               moments: RunningMoments | None = None) -> dict:
+               moments: RunningMoments | None = None, reference: nn.Module | None = None) -> dict:
     """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes; advantages scaled
-    as cfg.adv_norm says (`moments`: the stage's running moments, for 'running'). Returns the losses' means over the
-    optimiser steps, the gradient norm before clipping (mean) and the share of steps it was clipped."""
+    as cfg.adv_norm says (`moments`: the stage's running moments, for 'running'). With a reference policy (the
+    explorer, for the navigation stage) and cfg.explorer_kl_coef > 0, KL(policy || reference) on the same steps is
+    added to the loss at that weight. Returns the losses' means over the optimiser steps, the gradient norm before
+    clipping (mean) and the share of steps it was clipped."""
     with torch.no_grad():
         last_value = batch.get("last_value", torch.zeros_like(batch["rewards"][:, 0]))
         adv, ret = gae(batch["rewards"], batch["values"], batch["dones"], last_value, cfg.gamma, cfg.gae_lambda)
@@ -188,9 +198,14 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     if hindsight:
         data["hind_u"], data["hind_mask"] = hindsight_goals(batch["dones"], batch["valid"], cfg.hindsight_horizon,
                                                             generator)
+    anchored = reference is not None and cfg.explorer_kl_coef > 0
+    if anchored:
+        with torch.no_grad():
+            data["ref_logits"] = policy_forward(reference.eval(), batch)[0]
     E = batch["actions"].shape[0]
     stats: dict[str, list[float]] = {k: [] for k in (*PPOLoss._fields, *(("hindsight", "hindsight_acc")
-                                                                          if hindsight else ()))}
+                                                                          if hindsight else ()),
+                                                     *(("explorer_kl",) if anchored else ()))}
     norms: list[float] = []
     # Scored as the actors act, with dropout off: with it on in the update only, the ratio is not 1 before any step
     # and clipping drops gradients for no reason. (The policies hold no batch norm, so eval() changes dropout only.)
@@ -209,6 +224,10 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
                 total = total + cfg.hindsight_coef * h_loss
                 stats["hindsight"].append(float(h_loss.detach()))
                 stats["hindsight_acc"].append(float(h_acc))
+            if anchored:
+                kl_ref = reference_kl(logits, mb["ref_logits"], mb["valid"])
+                total = total + cfg.explorer_kl_coef * kl_ref
+                stats["explorer_kl"].append(float(kl_ref.detach()))
             opt.zero_grad(set_to_none=True)
             total.backward()
             norms.append(float(nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)))
@@ -216,7 +235,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
             sched.step()
             for k, val in zip(PPOLoss._fields, loss):
                 stats[k].append(float(val.detach()))
-    out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}  # total: PPO's own, without hindsight
+    out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}  # total: PPO's own, without the extra terms
     out["losses/grad_norm"] = sum(norms) / len(norms)  # before clipping: above max_grad_norm, the clip acted
     out["losses/grad_clipped"] = sum(n > cfg.max_grad_norm for n in norms) / len(norms)
     out["losses/explained_variance"] = _explained_variance(batch["values"], ret, batch["valid"])

@@ -81,6 +81,9 @@ def test_the_navigation_stage_takes_its_own_lr_and_clip_where_set(tmp_path):
     with pytest.raises(ValueError, match=r"ppo.hindsight_coef must be at least 0 and ppo.hindsight_horizon at least "
                                          r"1, got -0.5, 0"):
         Config.from_dict(d)
+    d["ppo"]["hindsight_coef"], d["ppo"]["hindsight_horizon"], d["ppo"]["explorer_kl_coef"] = 0.0, 30, -1
+    with pytest.raises(ValueError, match="ppo.explorer_kl_coef must be at least 0, got -1"):
+        Config.from_dict(d)
 
 
 def test_a_list_field_takes_json_or_commas():

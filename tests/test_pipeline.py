@@ -74,6 +74,21 @@ def test_policies_that_see_g_train_and_act(tmp_path):
     assert not torch.allclose(a, b) and nav.g_dim == D
 
 
+def test_the_navigation_stage_adds_the_hindsight_and_explorer_terms_where_set(tmp_path):
+    """ppo.hindsight_coef and ppo.explorer_kl_coef reach the learner's navigation updates (the explorer as the
+    reference), and only those: the exploration stage's rows carry neither term."""
+    cfg = preset("tiny")
+    cfg.ppo.hindsight_coef, cfg.ppo.explorer_kl_coef = 0.5, 0.5
+    core = run_debug(cfg, 1, str(tmp_path), n_actors=1, progress=False, quiet=True)
+    assert core.stage == "done"
+    rows = _rows(tmp_path)
+    nav = [r for r in rows if r["stage"] == "navigate"]
+    assert len(nav) == cfg.stages.navigate_updates
+    # (in tiny, R is barely trained and goals often last one step: the hindsight loss may have no step to use)
+    assert all(r["losses/explorer_kl"] >= 0 and r["losses/hindsight"] >= 0 for r in nav)
+    assert not any("losses/explorer_kl" in r or "losses/hindsight" in r for r in rows if r["stage"] == "explore")
+
+
 def test_two_actors_over_zenoh_loopback(tmp_path):
     out = str(tmp_path / "run")
     proc = subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out",

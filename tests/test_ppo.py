@@ -7,7 +7,7 @@ from selfnav.agent.config import preset
 from selfnav.agent.nets import make_policy
 from selfnav.learner.ppo import (RunningMoments, _explained_variance, gae, hindsight_goals, hindsight_loss,
                                  make_optimizer, normalise_advantages, policy_forward, ppo_loss, ppo_update,
-                                 scale_advantages)
+                                 reference_kl, scale_advantages)
 
 
 def _slow_gae(r, v, d, last, gamma, lam):
@@ -527,3 +527,47 @@ def test_hindsight_loss_teaches_the_goal_and_is_off_at_zero(kind):
             _, acc = hindsight_loss(pol.eval(), {**b, "hind_u": u, "hind_mask": mask})
         accs[coef] = float(acc)
     assert accs[1.0] > 0.9 and accs[0.0] < 0.6, accs
+
+
+def test_reference_kl_hand_worked_and_masked():
+    """KL(p || q) for p = (1/2, 1/2, 0+), q = (1/4, 1/4, 1/2): 2 * 1/2 * log 2 = log 2; an invalid step counts not."""
+    logits = torch.log(torch.tensor([[[0.5, 0.5, 1e-12], [1 / 3, 1 / 3, 1 / 3]]]))
+    ref = torch.log(torch.tensor([[[0.25, 0.25, 0.5], [0.9, 0.05, 0.05]]]))
+    kl = reference_kl(logits, ref, torch.tensor([[True, False]]))
+    assert float(kl) == pytest.approx(math.log(2), abs=1e-6)
+    assert float(reference_kl(ref, ref, torch.ones(1, 2, dtype=torch.bool))) == pytest.approx(0.0, abs=1e-7)
+
+
+def test_explorer_kl_holds_the_navigator_near_the_explorer():
+    """A navigation policy that starts as the explorer and is paid for action 1 everywhere moves away from the
+    explorer; with ppo.explorer_kl_coef it moves less, and the penalty is reported (off: not reported)."""
+    from selfnav.agent.nets import warm_start_navigation
+
+    kls = {}
+    for coef in (0.0, 3.0):
+        cfg = preset("tiny")
+        cfg.policy.dropout = 0.0
+        cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr, cfg.ppo.warmup_steps = 4, 1, 3e-3, 1
+        cfg.ppo.explorer_kl_coef = coef
+        torch.manual_seed(0)
+        explorer = make_policy("explore", cfg, mem_dim=8)
+        nav = make_policy("navigate", cfg, mem_dim=8)
+        warm_start_navigation(nav, explorer, whole=True)
+        b = _batch(cfg)
+        b["goal_images"] = torch.randint(0, 255, (2, 1, cfg.env.height, cfg.env.width, 3), dtype=torch.uint8)
+        b["goal_id"] = torch.zeros(2, 10, dtype=torch.long)
+        b["actions"][:] = torch.tensor([1, 0, 2, 1, 1, 0, 2, 1, 1, 1])
+        b["rewards"] = (b["actions"] == 1).float() * 2 - 1
+        b["dones"][:] = True
+        with torch.no_grad():
+            logits, values = policy_forward(nav.eval(), b)
+            b["logp"] = torch.distributions.Categorical(logits=logits).log_prob(b["actions"])
+            b["values"] = values
+            assert float(reference_kl(logits, policy_forward(explorer.eval(), b)[0], b["valid"])) < 1e-6
+        opt, sched = make_optimizer(nav.parameters(), cfg.ppo)
+        for _ in range(5):
+            stats = ppo_update(nav, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0), reference=explorer)
+        assert ("losses/explorer_kl" in stats) == (coef > 0)
+        with torch.no_grad():
+            kls[coef] = float(reference_kl(policy_forward(nav, b)[0], policy_forward(explorer, b)[0], b["valid"]))
+    assert kls[0.0] > 0.01 and kls[3.0] < 0.5 * kls[0.0], kls
