@@ -1,9 +1,17 @@
-# Shared by chain_s14.sh and chain_s15.sh: session 14's diagnostic setting (the supervised baseline, no exploration
-# phase, respawn, 50 updates from session 12's base on development house 2, one actor and one learner thread).
+# Shared by the chain scripts from session 13 on: session 12's base and eval set on development house 2; nav trains a
+# navigation stage from that base under the paper's protocol and evaluates it; one trains session 14's diagnostic
+# setting (the supervised baseline, no exploration phase, respawn, one actor and one learner thread), with SUP.
 cd /work/main
 source .venv/bin/activate
 export OMP_NUM_THREADS=1
 BASE=runs/dev_h2_base/checkpoints/final.pt
+ES=runs/dev_h2_base/evalset.npz
+nav() {  # name, overrides...: trains runs/h2_<name> (two actors) and evaluates it, unless done
+  name=$1; shift
+  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h2_$name.log 2>&1
+  [ -f runs/h2_$name/eval.json ] || selfnav eval runs/h2_$name --eval-set $ES --json > runs/h2_$name.eval.log 2>&1
+  echo "$(date +%T) $name done"
+}
 SUP="--set stages.navigate_policy=ff --set stages.nav_goals=evalset --set stages.nav_respawn=true --set stages.nav_explore_steps=0"
 one() {  # name, overrides...: trains runs/h2_<name> unless it is finished
   name=$1; shift

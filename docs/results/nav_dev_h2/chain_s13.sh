@@ -1,17 +1,7 @@
 #!/bin/bash
 # Warm start of the navigation policy from the exploration policy (stages.nav_init=explore), development house 2
 # (session 13). Same base and eval set as session 12 (chain_s12.sh).
-cd /work/main
-source .venv/bin/activate
-export OMP_NUM_THREADS=1
-BASE=runs/dev_h2_base/checkpoints/final.pt
-ES=runs/dev_h2_base/evalset.npz
-nav() {  # name, overrides...
-  name=$1; shift
-  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h2_$name.log 2>&1
-  [ -f runs/h2_$name/eval.json ] || selfnav eval runs/h2_$name --eval-set $ES --json > runs/h2_$name.eval.log 2>&1
-  echo "$(date +%T) $name done"
-}
+source "$(dirname "$0")/chain_lib.sh"
 WARM="--set stages.nav_init=explore"
 for item in ${RUNS:-warm0 warm0_before warm1 warm_sparse0}; do
   case $item in
