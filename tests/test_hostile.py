@@ -104,8 +104,8 @@ def test_an_update_that_makes_the_weights_non_finite_is_discarded(tmp_path, monk
     before = {k: v.clone() for k, v in core.models["explore"].state_dict().items()}
     real = learner_core.ppo_update
 
-    def diverging(policy, opt, sched, batch, ppo_cfg, moments=None):  # a real update, then a blow-up (3e38 rewards)
-        stats = real(policy, opt, sched, batch, ppo_cfg, moments=moments)
+    def diverging(policy, opt, sched, batch, ppo_cfg, moments=None, reference=None):  # a real update, then a blow-up
+        stats = real(policy, opt, sched, batch, ppo_cfg, moments=moments, reference=reference)
         assert moments.count > 0  # the real update saw the batch
         with torch.no_grad():
             next(policy.parameters()).fill_(float("inf"))
