@@ -153,9 +153,10 @@ class PPOConfig:
     explorer_kl_coef: float = 0.0
     """Weight of a penalty KL(pi_nav || pi_explore) on the navigation policy, each step's action distribution held
     near the trained explorer's on the same view and memory (not in the paper; 0: off). The explorer ignoring its goal
-    scores as much SPL as the trained navigators at the cpu budget (docs/results/repro_cpu2_h78/, house 8), and
-    navigation training moves the policy away from it; the penalty keeps what it does well while PPO learns the
-    goal (`learner.ppo.reference_kl`)."""
+    scores as much SPL as the trained navigators at the cpu budget (docs/results/repro_cpu2_h78/, house 8); started
+    as the explorer, a navigator went from 15.0 to 13.7 SPL in training on house 2 (within the errors). The penalty
+    is meant to keep what the explorer does well while PPO learns the goal (`learner.ppo.reference_kl`); not yet
+    measured (docs/results/nav_dev_h2/chain_kl.sh)."""
     adv_norm: str = "batch"
     """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
     batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a
