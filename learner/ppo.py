@@ -12,6 +12,7 @@ Batch layout (one stage's PPO batch, E episodes of T steps, episodes padded to t
 
 from __future__ import annotations
 
+import collections
 import math
 from typing import NamedTuple
 
@@ -140,12 +141,9 @@ def hindsight_goals(dones: torch.Tensor, valid: torch.Tensor, horizon: int,
     int64, mask [E, T] bool): mask is False where t has no later step in its segment, or t or u is not valid (u = t
     there)."""
     E, T = dones.shape
-    end = torch.empty(E, T, dtype=torch.long, device=dones.device)
-    nxt = torch.full((E,), T - 1, dtype=torch.long, device=dones.device)
-    for t in reversed(range(T)):
-        nxt = torch.where(dones[:, t], torch.full_like(nxt, t), nxt)
-        end[:, t] = nxt
     t_idx = torch.arange(T, device=dones.device)[None].expand(E, T)
+    # end_t: the smallest done step >= t (T - 1 if none), a running minimum from the right
+    end = torch.where(dones, t_idx, T - 1).flip(1).cummin(1).values.flip(1)
     room = (end - t_idx).clamp(max=horizon)
     draw = torch.rand(E, T, generator=generator).to(dones.device)
     k = 1 + torch.minimum((draw * room).long(), (room - 1).clamp(min=0))
@@ -159,12 +157,12 @@ def hindsight_loss(policy: nn.Module, mb: dict) -> tuple[torch.Tensor, torch.Ten
     """Goal-conditioned supervised learning on the agent's own steps: -log pi(a_t | x_t, x* = x_u) averaged over
     mb["hind_mask"], each step's goal being the view x_u (and g(x_u) for a policy that sees g) it reached u - t
     steps later (`hindsight_goals`). Returns (loss, the share of those steps whose most likely action is a_t)."""
-    E = mb["obs"].shape[0]
-    rows = torch.arange(E, device=mb["obs"].device)[:, None]
+    rows = torch.arange(mb["obs"].shape[0], device=mb["obs"].device)[:, None]
     u = mb["hind_u"]
-    goal_feat = mb["feat"][rows, u] if "feat" in mb else None
-    logits, _ = policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), mb["obs"][rows, u],
-                       mb.get("feat"), goal_feat, None)
+    # each step's own goal view (no goal_id), and its g for a policy that sees g
+    relabelled = {**mb, "goal_images": mb["obs"][rows, u], "goal_id": None,
+                  "goal_feats": mb["feat"][rows, u] if "feat" in mb else None}
+    logits, _ = policy_forward(policy, relabelled)
     logp = torch.log_softmax(logits, -1).gather(-1, mb["actions"][..., None]).squeeze(-1)
     w = mb["hind_mask"].to(logp.dtype)
     n = w.sum().clamp(min=1.0)
@@ -203,9 +201,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
         with torch.no_grad():
             data["ref_logits"] = policy_forward(reference.eval(), batch)[0]
     E = batch["actions"].shape[0]
-    stats: dict[str, list[float]] = {k: [] for k in (*PPOLoss._fields, *(("hindsight", "hindsight_acc")
-                                                                          if hindsight else ()),
-                                                     *(("explorer_kl",) if anchored else ()))}
+    stats: dict[str, list[float]] = collections.defaultdict(list)  # PPOLoss's fields, then the terms that are on
     norms: list[float] = []
     # Scored as the actors act, with dropout off: with it on in the update only, the ratio is not 1 before any step
     # and clipping drops gradients for no reason. (The policies hold no batch norm, so eval() changes dropout only.)
@@ -218,6 +214,8 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
             dist = torch.distributions.Categorical(logits=logits)
             loss = ppo_loss(dist.log_prob(mb["actions"]), mb["logp"], mb["adv"], value, mb["ret"], dist.entropy(),
                             mb["valid"], cfg.clip, cfg.value_coef, cfg.entropy_coef)
+            for k, val in zip(PPOLoss._fields, loss):
+                stats[k].append(float(val.detach()))
             total = loss.total
             if hindsight:
                 h_loss, h_acc = hindsight_loss(policy, mb)
@@ -233,8 +231,6 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
             norms.append(float(nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)))
             opt.step()
             sched.step()
-            for k, val in zip(PPOLoss._fields, loss):
-                stats[k].append(float(val.detach()))
     out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}  # total: PPO's own, without the extra terms
     out["losses/grad_norm"] = sum(norms) / len(norms)  # before clipping: above max_grad_norm, the clip acted
     out["losses/grad_clipped"] = sum(n > cfg.max_grad_norm for n in norms) / len(norms)
