@@ -289,8 +289,10 @@ class ActorCore:
                     if s.goal.index is None:
                         self._set_goal(i)
             goals, goal_feats = self._goals() if nav_phase else (None, None)
-            # g(x_t) goes on the wire only for a navigation policy that sees it (policy.see_g)
-            send_feat = nav_phase and getattr(self.models["navigate"], "g_dim", 0)
+            # g(x_t) goes on the wire only for a navigation policy that sees it (policy.see_g) or attends to its
+            # recent views (policy.recent_views)
+            nav_policy = self.models["navigate"]
+            send_feat = nav_phase and (getattr(nav_policy, "g_dim", 0) or getattr(nav_policy, "recent_views", 0))
             feats = [self.agent.g[i].cpu().numpy().copy() if send_feat else None for i in range(len(self.slots))]
             logits, values = self.agent.policy("navigate" if nav_phase else "explore",
                                                [s.obs for s in self.slots], [s.t for s in self.slots], goals,

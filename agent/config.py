@@ -112,6 +112,11 @@ class PolicyConfig:
     """The navigation policy also sees g(x_t) and g(x*), the frozen stage-1 features, beside its CNN's (R is
     f(g(x_t), g(x*))). The paper's policies see g only through the SMB (False); a deviation for presets that choose
     it. The exploration policy is unchanged, so an exploration stage trained either way can be reused."""
+    recent_views: int = 0
+    """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
+    acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does
+    not give once the house is explored. 0 is the paper (the SMB alone); a deviation for presets that choose it.
+    The SMB policy only (a feed-forward navigator has no attention); the exploration policy is unchanged."""
 
 
 @dataclass
@@ -306,6 +311,9 @@ class Config:
             errs.append(f"rnet.walks_per_batch must be at least 1, got {r.walks_per_batch}")
         if not 2 <= r.group_size <= 2 * r.k + 1 or r.group_size > r.batch:
             errs.append(f"rnet.group_size must be in [2, min(2k+1, batch)], got {r.group_size}")
+        if not 0 <= self.policy.recent_views <= self.policy.max_age:
+            errs.append(f"policy.recent_views must be in 0..policy.max_age ({self.policy.max_age}), got "
+                        f"{self.policy.recent_views}")
         if self.policy.d_model % self.policy.heads:
             errs.append(f"policy.d_model ({self.policy.d_model}) must be divisible by policy.heads")
         if pp.minibatches < 1 or pp.minibatches > pp.episodes_per_batch:

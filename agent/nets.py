@@ -125,12 +125,19 @@ class MemoryTransformer(nn.Module):
     """One Transformer layer from the current features c_t onto the SMB (paper eq. 2):
     e_t = LN(Att(c_t, M_{t-1}) + c_t), h_t = LN(MLP(e_t) + e_t), with absolute temporal position embeddings of
     each entry's age (t - insertion step) added to its key. A learned null entry is always visible, so the first
-    step (empty memory) is defined."""
+    step (empty memory) is defined.
 
-    def __init__(self, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float, max_age: int):
+    With recent > 0 (policy.recent_views; not the paper) step t also attends to the agent's own views of steps
+    t-recent..t-1: entries of g like the SMB's, through the same input layer and age embedding, told apart by a
+    learned type vector added to them."""
+
+    def __init__(self, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float, max_age: int,
+                 recent: int = 0):
         super().__init__()
-        self.heads, self.d, self.max_age = heads, d_model, max_age
+        self.heads, self.d, self.max_age, self.recent = heads, d_model, max_age, recent
         self.mem_in = nn.Linear(mem_dim, d_model)
+        if recent:
+            self.recent_type = nn.Parameter(torch.zeros(1, 1, d_model))
         self.age = nn.Embedding(max_age + 1, d_model)
         self.null = nn.Parameter(torch.zeros(1, 1, d_model))
         self.q, self.k, self.v = (nn.Linear(d_model, d_model) for _ in range(3))
@@ -139,15 +146,26 @@ class MemoryTransformer(nn.Module):
         self.mlp = nn.Sequential(nn.Linear(d_model, ffn), nn.ReLU(), nn.Dropout(dropout), nn.Linear(ffn, d_model))
         self.drop = nn.Dropout(dropout)
 
-    def forward(self, c: torch.Tensor, mem: torch.Tensor, mem_step: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+    def forward(self, c: torch.Tensor, mem: torch.Tensor, mem_step: torch.Tensor, t: torch.Tensor,
+                recent: torch.Tensor | None = None, recent_step: torch.Tensor | None = None) -> torch.Tensor:
         """c [E, T, d] queries at steps t [E, T]; mem [E, J, Dm] entries inserted at mem_step [E, J] (-1: padding).
-        Step t sees the entries with 0 <= mem_step < t (M_{t-1}). Returns h [E, T, d]."""
+        Step t sees the entries with 0 <= mem_step < t (M_{t-1}). With self.recent, recent [E, K, Dm] are g of
+        the views of steps recent_step [E, K] (-1: padding), and step t sees those with 1 <= t - step <= recent
+        (the learner passes a whole episode's views, an actor its last few). Returns h [E, T, d]."""
         E, T, _ = c.shape
-        J = mem.shape[1]
         H, dh = self.heads, self.d // self.heads
         m = self.mem_in(mem)  # [E, J, d]
         age = (t[:, :, None] - mem_step[:, None, :]).clamp(0, self.max_age)  # [E, T, J]
         visible = (mem_step[:, None, :] >= 0) & (mem_step[:, None, :] < t[:, :, None])  # [E, T, J]
+        if self.recent:
+            if recent is None or recent_step is None:
+                raise ValueError("this memory attention sees the recent views (policy.recent_views): pass recent "
+                                 "and recent_step")
+            back = t[:, :, None] - recent_step[:, None, :]  # [E, T, K]: how many steps ago each view was
+            m = torch.cat([m, self.mem_in(recent) + self.recent_type], 1)
+            age = torch.cat([age, back.clamp(0, self.max_age)], 2)
+            visible = torch.cat([visible, (recent_step[:, None, :] >= 0) & (back >= 1) & (back <= self.recent)], 2)
+        J = m.shape[1]
         q = self.q(c).view(E, T, H, dh).transpose(1, 2)  # [E, H, T, dh]
         k_m = self.k(m).view(E, J, H, dh).transpose(1, 2)  # [E, H, J, dh]
         k_age = self.k.weight @ self.age.weight.T  # [d, A]: key of each age embedding, added per (t, j)
@@ -194,27 +212,30 @@ def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal
 
 class SMBPolicy(nn.Module):
     """Exploration (goal=False) or navigation (goal=True) policy: CNN features of x_t (and of the goal x*),
-    a Transformer layer over the SMB, then linear policy logits and value (paper eqs. 2 and 5)."""
+    a Transformer layer over the SMB, then linear policy logits and value (paper eqs. 2 and 5). With
+    recent_views, the attention also sees g of the policy's own last recent_views views (MemoryTransformer)."""
 
     def __init__(self, cnn: PolicyCNN, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float,
-                 max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0):
+                 max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0, recent_views: int = 0):
         super().__init__()
-        self.cnn, self.goal, self.g_dim = cnn, goal, g_dim
+        self.cnn, self.goal, self.g_dim, self.recent_views = cnn, goal, g_dim, recent_views
         self.c_in = nn.Linear((cnn.out_dim + g_dim) * (2 if goal else 1), d_model)
-        self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age)
+        self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age, recent_views)
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
-    def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None, goal_id=None):
+    def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None, goal_id=None, recent=None,
+                recent_step=None):
         """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3];
         with g_dim, feat [E, T, g_dim] = g(x_t) and goal_feat [E, T, g_dim] = g(x*). With goal_id [E, T], goal and
-        goal_feat hold each episode's G goals instead ([E, G, ...]; see policy_input). Returns logits [E, T, A] and
-        value [E, T]."""
+        goal_feat hold each episode's G goals instead ([E, G, ...]; see policy_input). With recent_views, recent
+        [E, K, Dm] and recent_step [E, K] are the recent views' g and steps (MemoryTransformer.forward). Returns
+        logits [E, T, A] and value [E, T]."""
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
                          goal_feat if self.g_dim else None, goal_id)
         c = self.c_in(c).view(E, T, -1)
-        h = self.att(c, mem, mem_step, t)
+        h = self.att(c, mem, mem_step, t, recent, recent_step)
         return self.pi(h), self.v(h).squeeze(-1)
 
 
@@ -229,7 +250,8 @@ class FeedForwardPolicy(nn.Module):
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
-    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None, goal_id=None):
+    def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None, goal_id=None,
+                recent=None, recent_step=None):
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
                          goal_feat if self.g_dim else None, goal_id)
@@ -258,7 +280,9 @@ def warm_start_navigation(nav: nn.Module, explore: nn.Module, whole: bool) -> li
         return parts
     if isinstance(nav, SMBPolicy):
         _copy_input_layer(nav.c_in, explore.c_in)
-        nav.att.load_state_dict(explore.att.state_dict())
+        missing, unexpected = nav.att.load_state_dict(explore.att.state_dict(), strict=False)
+        if unexpected or set(missing) - {"recent_type"}:  # only the recent views' type vector is nav's own
+            raise ValueError(f"cannot warm-start the navigation attention: missing {missing}, unexpected {unexpected}")
         parts += ["c_in", "att"]
     else:
         _copy_input_layer(nav.body[0], explore.body[0])
@@ -274,7 +298,7 @@ def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     g_dim = mem_dim if pc.see_g and kind.startswith("navigate") else 0  # the SMB holds g features: g's size
     if kind in ("explore", "navigate"):
         return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate",
-                         g_dim=g_dim)
+                         g_dim=g_dim, recent_views=pc.recent_views if kind == "navigate" else 0)
     if kind in ("explore_nomem", "navigate_ff"):
         return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff", g_dim=g_dim)
     raise ValueError(f"unknown policy kind {kind!r}")

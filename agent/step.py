@@ -9,6 +9,8 @@ is the caller's: the actor and the evaluation draw from different generators.
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 import torch
 
@@ -28,11 +30,16 @@ class AgentStep:
         self.memories = [SceneMemory(models["rnet"], m.tau, m.capacity, (e.height, e.width, 3)) for _ in range(n_envs)]
         self.g: list[torch.Tensor | None] = [None] * n_envs
         """g(x_t) of each env's latest observed view; None until the episode's first view is observed."""
+        k = cfg.policy.recent_views
+        self.recent: list[deque] = [deque(maxlen=max(k, 1)) for _ in range(n_envs)]
+        """Per env, (policy name, t, g(x_t)) of the last steps a policy acted at, for a policy that attends to its
+        recent views (policy.recent_views): only the current policy's own steps count, as in its PPO batch."""
 
     def reset(self, i: int) -> None:
         """A new episode in env i: an empty SMB (it resets per episode) and no view yet."""
         self.memories[i].reset()
         self.g[i] = None
+        self.recent[i].clear()
 
     @torch.no_grad()
     def observe(self, views: list[np.ndarray], t: list[int], envs: list[int] | None = None) -> list[MemoryStep]:
@@ -66,8 +73,28 @@ class AgentStep:
             feat = torch.stack(self.g)[:, None]  # [E, 1, D]
             if goals is not None:
                 goal_feat = (self.embed(goals) if goal_feats is None else goal_feats)[:, None]
-        logits, values = policy(obs, steps, mem, mem_step, goal, feat, goal_feat)
+        recent, recent_step = self._recent(name, t) if getattr(policy, "recent_views", 0) else (None, None)
+        logits, values = policy(obs, steps, mem, mem_step, goal, feat, goal_feat, None, recent, recent_step)
         return logits[:, 0].cpu(), values[:, 0].cpu()
+
+    def _recent(self, name: str, t: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
+        """The recent views policy `name` attends to at steps t, then step t recorded as one of them: g [E, K, D]
+        and steps [E, K] (-1 pads). A step of another policy (the exploration phase before navigation) starts the
+        record afresh, so the views are those of the policy's own steps, as the learner's batch holds them."""
+        for i, buf in enumerate(self.recent):
+            if buf and (buf[-1][0] != name or buf[-1][1] > t[i]):  # another policy, or a new episode's steps
+                buf.clear()
+            elif buf and buf[-1][1] == t[i]:  # the same step again (a value at the time limit): not a past view
+                buf.pop()
+        K = max(1, max(len(b) for b in self.recent))
+        D = self.g[0].shape[-1]
+        g = torch.zeros(len(self.recent), K, D, device=self.device)
+        steps = torch.full((len(self.recent), K), -1, dtype=torch.long, device=self.device)
+        for i, buf in enumerate(self.recent):
+            for j, (_, s, gi) in enumerate(buf):
+                g[i, j], steps[i, j] = gi, s
+            buf.append((name, t[i], self.g[i]))
+        return g, steps
 
     def _to(self, views: list[np.ndarray]) -> torch.Tensor:
         return torch.from_numpy(np.stack(views)).to(self.device)

@@ -115,6 +115,10 @@ class LearnerCore:
             return None
         if a["actions"].size and not (0 <= a["actions"].min() and a["actions"].max() < N_ACTIONS):
             return "action_range", f"actions outside 0..{N_ACTIONS - 1}"
+        pc = self.cfg.policy
+        needs_feat = pc.see_g or (pc.recent_views > 0 and self.cfg.stages.navigate_policy == "smb")
+        if m["stage"] == "navigate" and needs_feat and a["actions"].size and "feat" not in a:
+            return "missing_feat", "no feat (g of each view): this run's navigation policy sees g or its recent views"
         D = self.models["rnet"].feat_dim
         for name in ("mem", "feat", "goal_feats"):
             if name in a and a[name].shape[1] != D:
@@ -367,10 +371,14 @@ class LearnerCore:
              "mem": torch.zeros(E, J, e0["mem"].shape[1] if e0["mem"].ndim == 2 else 1),
              "mem_step": torch.full((E, J), -1, dtype=torch.long)}
         nav = "goal_images" in e0
-        # g features for policies that see them (policy.see_g): every step's g(x_t), every goal's g(x*)
-        feats = self.cfg.policy.see_g and nav and all("feat" in e for e in eps)
+        # g features for policies that see them (policy.see_g) or attend to their recent views
+        # (policy.recent_views): every step's g(x_t), every goal's g(x*)
+        recent = self.cfg.policy.recent_views > 0 and self.cfg.stages.navigate_policy == "smb"
+        feats = (self.cfg.policy.see_g or recent) and nav and all("feat" in e for e in eps)  # (reject_reason)
         if feats:
             b["feat"] = torch.zeros(E, T, e0["feat"].shape[1])
+        if recent and nav:
+            b["recent_step"] = torch.full((E, T), -1, dtype=torch.long)
         if nav:
             G = max(len(e["goal_images"]) for e in eps)
             b["goal_images"] = torch.zeros((E, G, *e0["goal_images"].shape[1:]), dtype=torch.uint8)
@@ -398,6 +406,8 @@ class LearnerCore:
                 b["mem_step"][i, :j] = torch.from_numpy(e["mem_step"])
             if feats:
                 b["feat"][i, :n] = torch.from_numpy(e["feat"])
+            if "recent_step" in b:
+                b["recent_step"][i, :n] = b["t"][i, :n]
             if nav:
                 g = len(e["goal_images"])
                 b["goal_images"][i, :g] = torch.from_numpy(e["goal_images"])

@@ -7,7 +7,8 @@ Batch layout (one stage's PPO batch, E episodes of T steps, episodes padded to t
     last_value [E] float, optional (V after step T-1; the learner folds time-limit bootstraps into the last reward)
     mem [E, J, D] float, mem_step [E, J] int64 (-1 pads)  (memory policies)
     goal_images [E, G, H, W, 3] uint8, goal_id [E, T] int64              (navigation policies)
-    feat [E, T, D], goal_feats [E, G, D] float: g(x_t) and g(x*)          (policies that see g)
+    feat [E, T, D], goal_feats [E, G, D] float: g(x_t) and g(x*)          (policies that see g or recent views)
+    recent_step [E, T] int64: t, -1 on padding         (policy.recent_views: feat holds the views' g)
 """
 
 from __future__ import annotations
@@ -78,9 +79,11 @@ def _select(batch: dict, idx: torch.Tensor) -> dict:
 
 def policy_forward(policy: nn.Module, mb: dict):
     """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes. A navigation batch's goals go in as
-    the episodes' G goal views with each step's goal_id: the policy CNN runs once per goal."""
+    the episodes' G goal views with each step's goal_id: the policy CNN runs once per goal. With recent_step, the
+    episode's own views (feat) are the recent views each step attends to (policy.recent_views)."""
+    recent = mb.get("feat") if "recent_step" in mb else None
     return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), mb.get("goal_images"), mb.get("feat"),
-                  mb.get("goal_feats"), mb.get("goal_id"))
+                  mb.get("goal_feats"), mb.get("goal_id"), recent, mb.get("recent_step"))
 
 
 def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor, std: float | None = None) -> torch.Tensor:

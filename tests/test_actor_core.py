@@ -296,3 +296,40 @@ def test_respawn_after_an_arrival_starts_the_next_trial_at_the_entrance():
     entrance = base.render_view(*base._start)
     assert np.array_equal(obs[k + 1], entrance)  # the next trial acts from the entrance
     assert core.agent.memories[0].size >= seen["memory"]  # the SMB was kept
+
+
+def test_recent_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path):
+    """policy.recent_views: the actor's log-probabilities (its last views, step by step) equal the learner's
+    recomputation on the assembled episode (the episode's own views, batched), so PPO's ratio starts at 1; without
+    the recent views the learner would score other probabilities."""
+    from selfnav.learner.core import LearnerCore
+    from selfnav.learner.ppo import policy_forward
+    cfg = preset("tiny")
+    cfg.policy.recent_views = 4
+    core = ActorCore(cfg, 1, "r", "a0", seed=0)
+    core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
+    torch.manual_seed(0)
+    models = build_models(cfg)
+    for name in ("rnet", "explore", "navigate"):
+        core.apply(_weights(models, name))
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks += core.collect()
+    assert all("feat" in c.arrays for c in chunks if len(c.arrays["actions"]))
+    learner = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    learner.stage, learner.versions["navigate"] = "navigate", 0
+    for name in ("rnet", "navigate"):
+        learner.models[name].load_state_dict(models[name].state_dict())
+    for c in chunks:
+        learner.handle(decode(encode(c)), "selfnav/r/traj/a0")
+    (ep,) = learner.episodes
+    batch, _ = learner.make_batch([ep], version=0)
+    assert (batch["recent_step"][0] == batch["t"][0]).all()
+    pol = learner.models["navigate"].eval()
+    with torch.no_grad():
+        logp = torch.distributions.Categorical(logits=policy_forward(pol, batch)[0]).log_prob(batch["actions"])
+        blind = {k: v for k, v in batch.items() if k != "recent_step"}
+        blind["recent_step"] = torch.full_like(batch["t"], -1)  # the same steps, no recent view seen
+        logp_blind = torch.distributions.Categorical(logits=policy_forward(pol, blind)[0]).log_prob(batch["actions"])
+    assert torch.allclose(logp[0], batch["logp"][0], atol=1e-5)
+    assert not torch.allclose(logp_blind[0], batch["logp"][0], atol=1e-4)

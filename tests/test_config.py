@@ -25,6 +25,10 @@ def test_invalid_config_lists_every_problem():
         Config.from_dict(d)
     assert "memory.tau" in str(e.value) and "env.n_floors" in str(e.value)
     d = preset("tiny").to_dict()
+    d["policy"]["recent_views"] = -1
+    with pytest.raises(ValueError, match=r"policy.recent_views must be in 0..policy.max_age \(40\), got -1"):
+        Config.from_dict(d)
+    d = preset("tiny").to_dict()
     d["ppo"]["bogus"] = 1
     with pytest.raises(ValueError, match="unknown field"):
         Config.from_dict(d)

@@ -122,3 +122,23 @@ def test_an_update_that_makes_the_weights_non_finite_is_discarded(tmp_path, monk
         next(core.models["explore"].parameters()).fill_(float("nan"))
     core.save_checkpoint()
     assert not os.path.exists(tmp_path / "checkpoints" / "latest.pt")  # non-finite weights are never checkpointed
+
+
+def test_a_navigation_chunk_without_the_views_g_is_rejected_where_the_policy_needs_it(tmp_path):
+    """policy.recent_views (or see_g): a navigation chunk that lacks feat is rejected by name, not trained on."""
+    from selfnav.learner.core import LearnerCore
+
+    cfg = preset("tiny")
+    cfg.policy.recent_views = 2
+    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    D = core.models["rnet"].feat_dim
+    m, a = _traj(cfg, D, actor="a0")
+    m["stage"] = "navigate"
+    msg = Message("traj", m, {k: np.asarray(v) for k, v in a.items()})
+    kind, detail = core.reject_reason(msg, "selfnav/r/traj/a0")
+    assert kind == "missing_feat" and "recent views" in detail
+    a["feat"] = np.zeros((3, D), np.float32)
+    assert core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None
+    cfg.policy.recent_views = 0  # the paper's navigator needs no feat
+    del a["feat"]
+    assert core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None

@@ -120,3 +120,40 @@ def test_without_a_whole_warm_start_only_the_cnn_is_shared():
         assert warm_start_navigation(nav, exp, whole=whole) == ["cnn"]
         assert all(torch.equal(a, b) for a, b in zip(nav.cnn.state_dict().values(), exp.cnn.state_dict().values()))
         assert not torch.allclose(nav(obs, t, mem, mem_step, obs)[0], exp(obs, t, mem, mem_step)[0], atol=1e-3)
+
+
+def test_recent_views_are_seen_within_their_window_only():
+    """policy.recent_views=k: step t attends to the views of steps t-k..t-1, and to no other (the SMB's mask is
+    unchanged); the batched pass over an episode's own views equals the step-by-step pass over a sliding window."""
+    cfg = preset("tiny")
+    cfg.policy.recent_views = 3
+    torch.manual_seed(0)
+    pol = make_policy("navigate", cfg, mem_dim=16).eval()
+    assert pol.recent_views == 3 and make_policy("explore", cfg, mem_dim=16).recent_views == 0
+    obs, t, mem, mem_step = _episode(cfg)
+    goal = obs.flip(1)
+    views = _feat(1, 12, 16, 4)
+    a, _ = pol(obs, t, mem, mem_step, goal, recent=views, recent_step=t)
+    moved = views.clone()
+    moved[0, 5] += 10.0  # the view of step 5: seen by steps 6, 7, 8 only
+    b, _ = pol(obs, t, mem, mem_step, goal, recent=moved, recent_step=t)
+    changed = [s for s in range(12) if not torch.allclose(a[0, s], b[0, s], atol=1e-6)]
+    assert changed == [6, 7, 8]
+    padded = t.clone()
+    padded[0, 5] = -1  # padding is never seen
+    c, _ = pol(obs, t, mem, mem_step, goal, recent=moved, recent_step=padded)
+    d, _ = pol(obs, t, mem, mem_step, goal, recent=views, recent_step=padded)
+    assert torch.allclose(c, d)
+    for s in range(12):  # the actor's form: one step, its last k views
+        lo = max(0, s - 3)
+        keep = mem_step[0] < s
+        one, _ = pol(obs[:, s:s + 1], t[:, s:s + 1], mem[:, keep], mem_step[:, keep], goal[:, s:s + 1],
+                     recent=views[:, lo:s] if s else torch.zeros(1, 1, 16),
+                     recent_step=t[:, lo:s] if s else torch.full((1, 1), -1))
+        assert torch.allclose(one[0, 0], a[0, s], atol=1e-5), s
+    try:
+        pol(obs, t, mem, mem_step, goal)
+    except ValueError as e:
+        assert "recent" in str(e)
+    else:
+        raise AssertionError("a policy that attends to its recent views ran without them")

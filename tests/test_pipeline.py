@@ -433,3 +433,20 @@ def test_a_learner_killed_with_sigkill_resumes_and_its_actor_rejoins(tmp_path):
                 p.kill()
     assert explored() == [1, 2, 3, 4, 5, 6]  # no update counted twice
     assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
+
+
+def test_a_navigator_that_attends_to_its_recent_views_trains_and_is_evaluated(tmp_path):
+    """policy.recent_views: g(x_t) goes on the wire, the batch holds each step's step index for the window, and the
+    evaluation's agent keeps its own last views; the exploration policy is the paper's."""
+    from selfnav.evaluation.agents import PolicyAgent
+    from selfnav.evaluation.run_eval import evaluate
+
+    cfg = preset("tiny")
+    cfg.policy.recent_views = 3
+    core = run_debug(cfg, 1, str(tmp_path / "run"), n_actors=1, progress=False, quiet=True)
+    assert core.stage == "done" and core.models["navigate"].recent_views == 3
+    assert core.models["explore"].recent_views == 0 and core.models["navigate"].g_dim == 0
+    agent = PolicyAgent.from_run(str(tmp_path / "run"))
+    res = evaluate(agent, agent.cfg, 1, str(tmp_path / "evalset.npz"), quiet=True)
+    assert res["n_goals"] == cfg.stages.eval_goals and 0 <= res["spl"] <= 1
+    assert 0 < len(agent.step.recent[0]) <= 3  # the navigator's own last views, kept between its steps
