@@ -1,0 +1,27 @@
+#!/bin/bash
+# Prepared in session 16, not yet run. On houses 7-8 of the deciding reproduction R reached 0.90 of its label
+# ceiling (issue 12's target: 0.97) while its training accuracy was 0.91: a gap of 0.10 between the 24 training walks
+# and fresh walks. Question: at the same number of SGD steps, do twice the walks (48 x 5,000 frames, 3 epochs)
+# generalise better than the preset's 24 walks for 6 epochs? Development houses 2 and 3 (house 3 was used for an
+# earlier reproduction, docs/results/repro_cpu_h34/, not for the deciding one). Alone on the cores: about 15 min per
+# R and 1-2 min per evaluation.
+cd /work/main
+source .venv/bin/activate
+export OMP_NUM_THREADS=1
+r() {  # name, house, overrides...
+  name=$1; house=$2; shift 2
+  [ -f runs/$name/eval.json ] && return  # finished; otherwise train (resuming from the last epoch) and evaluate
+  selfnav rnet train --preset cpu --house $house --out runs/$name --resume "$@" >> runs/$name.log 2>&1 &&
+    selfnav rnet eval runs/$name --json > runs/$name/eval.part 2> runs/$name.eval.log &&
+    mv runs/$name/eval.part runs/$name/eval.json
+  echo "$(date +%T) $name done"
+}
+for item in ${RUNS:-h3_e6 h3_w48 h2_e6 h2_w48}; do
+  case $item in
+    h3_e6) r rnet_h3_e6 3 ;;                                          # the preset: 24 walks, 6 epochs
+    h3_w48) r rnet_h3_w48 3 --set rnet.n_walks=48 --set rnet.epochs=3 ;;
+    h2_e6) r rnet_h2_e6b 2 ;;                                         # session 10's rnet_h2_e6 gave 0.863
+    h2_w48) r rnet_h2_w48 2 --set rnet.n_walks=48 --set rnet.epochs=3 ;;
+  esac
+done
+echo "$(date +%T) chain finished"
