@@ -21,6 +21,7 @@ import torch
 from selfnav.agent.config import Config
 from selfnav.agent.memory import MemoryStep
 from selfnav.agent.models import build_models, load_arrays
+from selfnav.agent.nets import needs_view_features
 from selfnav.agent.rewards import (DenseNavTracker, OracleProgress, curiosity_reward, ec_reward,
                                    oracle_coverage_reward, oracle_goal_reward, sparse_nav_reward)
 from selfnav.agent.step import AgentStep
@@ -291,8 +292,7 @@ class ActorCore:
             goals, goal_feats = self._goals() if nav_phase else (None, None)
             # g(x_t) goes on the wire only for a navigation policy that sees it (policy.see_g) or attends to its
             # recent views (policy.recent_views)
-            nav_policy = self.models["navigate"]
-            send_feat = nav_phase and (getattr(nav_policy, "g_dim", 0) or getattr(nav_policy, "recent_views", 0))
+            send_feat = nav_phase and needs_view_features(self.models["navigate"])
             feats = [self.agent.g[i].cpu().numpy().copy() if send_feat else None for i in range(len(self.slots))]
             logits, values = self.agent.policy("navigate" if nav_phase else "explore",
                                                [s.obs for s in self.slots], [s.t for s in self.slots], goals,

@@ -291,6 +291,12 @@ def warm_start_navigation(nav: nn.Module, explore: nn.Module, whole: bool) -> li
     return parts + ["pi"]
 
 
+def needs_view_features(policy: nn.Module) -> bool:
+    """Whether a policy takes g of its views beside the views (policy.see_g or policy.recent_views): the actor then
+    sends g(x_t) with each step, and the learner's batch holds it."""
+    return bool(getattr(policy, "g_dim", 0) or getattr(policy, "recent_views", 0))
+
+
 def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     """kind: 'explore' | 'navigate' (SMB attention), 'explore_nomem' | 'navigate_ff' (feed-forward)."""
     pc, ec = cfg.policy, cfg.env

@@ -18,7 +18,7 @@ import torch
 
 from selfnav.agent.config import Config
 from selfnav.agent.models import build_models, to_arrays
-from selfnav.agent.nets import warm_start_navigation
+from selfnav.agent.nets import needs_view_features, warm_start_navigation
 from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
 from selfnav.learner.rnet import TrainingStopped, fit_rnet
 from selfnav.protocol.codec import Message, weights_checksum
@@ -115,9 +115,8 @@ class LearnerCore:
             return None
         if a["actions"].size and not (0 <= a["actions"].min() and a["actions"].max() < N_ACTIONS):
             return "action_range", f"actions outside 0..{N_ACTIONS - 1}"
-        pc = self.cfg.policy
-        needs_feat = pc.see_g or (pc.recent_views > 0 and self.cfg.stages.navigate_policy == "smb")
-        if m["stage"] == "navigate" and needs_feat and a["actions"].size and "feat" not in a:
+        if m["stage"] == "navigate" and needs_view_features(self.models["navigate"]) and a["actions"].size and \
+                "feat" not in a:
             return "missing_feat", "no feat (g of each view): this run's navigation policy sees g or its recent views"
         D = self.models["rnet"].feat_dim
         for name in ("mem", "feat", "goal_feats"):
@@ -373,8 +372,8 @@ class LearnerCore:
         nav = "goal_images" in e0
         # g features for policies that see them (policy.see_g) or attend to their recent views
         # (policy.recent_views): every step's g(x_t), every goal's g(x*)
-        recent = self.cfg.policy.recent_views > 0 and self.cfg.stages.navigate_policy == "smb"
-        feats = (self.cfg.policy.see_g or recent) and nav and all("feat" in e for e in eps)  # (reject_reason)
+        recent = getattr(self.models["navigate"], "recent_views", 0) > 0
+        feats = needs_view_features(self.models["navigate"]) and nav and all("feat" in e for e in eps)
         if feats:
             b["feat"] = torch.zeros(E, T, e0["feat"].shape[1])
         if recent and nav:

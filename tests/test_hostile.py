@@ -139,6 +139,6 @@ def test_a_navigation_chunk_without_the_views_g_is_rejected_where_the_policy_nee
     assert kind == "missing_feat" and "recent views" in detail
     a["feat"] = np.zeros((3, D), np.float32)
     assert core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None
-    cfg.policy.recent_views = 0  # the paper's navigator needs no feat
     del a["feat"]
-    assert core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None
+    paper = LearnerCore(preset("tiny"), "r", str(tmp_path / "paper"), log=lambda s: None)  # needs no feat
+    assert paper.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None
