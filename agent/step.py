@@ -84,15 +84,16 @@ class AgentStep:
         for i, buf in enumerate(self.recent):
             if buf and (buf[-1][0] != name or buf[-1][1] > t[i]):  # another policy, or a new episode's steps
                 buf.clear()
-            elif buf and buf[-1][1] == t[i]:  # the same step again (a value at the time limit): not a past view
+            elif buf and buf[-1][1] == t[i]:  # the same step scored again: it is not a past view of itself
                 buf.pop()
         K = max(1, max(len(b) for b in self.recent))
         D = self.g[0].shape[-1]
         g = torch.zeros(len(self.recent), K, D, device=self.device)
         steps = torch.full((len(self.recent), K), -1, dtype=torch.long, device=self.device)
         for i, buf in enumerate(self.recent):
-            for j, (_, s, gi) in enumerate(buf):
-                g[i, j], steps[i, j] = gi, s
+            if buf:  # one copy per env, not one per view
+                g[i, :len(buf)] = torch.stack([gi for _, _, gi in buf])
+                steps[i, :len(buf)] = torch.tensor([s for _, s, _ in buf], device=self.device)
             buf.append((name, t[i], self.g[i]))
         return g, steps
 
