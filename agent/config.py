@@ -116,7 +116,9 @@ class PolicyConfig:
     """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
     acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does
     not give once the house is explored. 0 is the paper (the SMB alone); a deviation for presets that choose it.
-    The SMB policy only (a feed-forward navigator has no attention); the exploration policy is unchanged."""
+    The SMB policy only (a feed-forward navigator has no attention); the exploration policy is unchanged.
+    Measured at 16 under Ours-dense on house 2, three seeds: 11.8 SPL against the preset's 14.9, within the errors
+    (docs/results/nav_dev_h2/, session 17)."""
 
 
 @dataclass
