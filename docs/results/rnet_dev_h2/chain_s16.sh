@@ -1,5 +1,5 @@
 #!/bin/bash
-# Prepared in session 16; run in session 17 (h3_e6, h3_w48, then h3_aug, added then). On houses 7-8 of the deciding reproduction R reached 0.90 of its label
+# Prepared in session 16; run in session 17 (h3_e6, h3_w48, then h3_aug and h3_e9, added then). On houses 7-8 of the deciding reproduction R reached 0.90 of its label
 # ceiling (issue 12's target: 0.97) while its training accuracy was 0.91: a gap of 0.10 between the 24 training walks
 # and fresh walks. Question: at the same number of SGD steps, do twice the walks (48 x 5,000 frames, 3 epochs)
 # generalise better than the preset's 24 walks for 6 epochs? Development houses 2 and 3 (house 3 was used for an
@@ -23,6 +23,7 @@ for item in ${RUNS:-h3_e6 h3_w48 h2_e6 h2_w48}; do
     h2_e6) r rnet_h2_e6b 2 ;;                                         # session 10's rnet_h2_e6 gave 0.863
     h2_w48) r rnet_h2_w48 2 --set rnet.n_walks=48 --set rnet.epochs=3 ;;
     h3_aug) r rnet_h3_aug 3 --set rnet.augment_shift=4 ;;               # the preset's walks and epochs, augmented
+    h3_e9) r rnet_h3_e9 3 --set rnet.epochs=9 ;;                         # the preset's walks, 1.5x the SGD steps
   esac
 done
 echo "$(date +%T) chain finished"
