@@ -65,7 +65,8 @@ class RNetConfig:
     """Walks the groups of one "groups" step come from (pairs across walks have no label)."""
     augment_shift: int = 0
     """Training-time augmentation with the "groups" sampler: random translations of up to this many pixels and a
-    random brightness scale in [0.8, 1.2] (0: none, as the paper)."""
+    random brightness scale in [0.8, 1.2] (0: none, as the paper). Measured at 4 on house 3 under the cpu preset:
+    fresh-walk accuracy 0.821 against 0.872 without (docs/results/rnet_dev_h2/, session 17)."""
     lr: float = 0.1
     momentum: float = 0.9
     weight_decay: float = 1e-7
