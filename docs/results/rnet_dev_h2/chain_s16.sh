@@ -1,10 +1,11 @@
 #!/bin/bash
-# Prepared in session 16; run in session 17 (h3_e6, h3_w48, then h3_aug and h3_e9, added then). On houses 7-8 of the deciding reproduction R reached 0.90 of its label
-# ceiling (issue 12's target: 0.97) while its training accuracy was 0.91: a gap of 0.10 between the 24 training walks
-# and fresh walks. Question: at the same number of SGD steps, do twice the walks (48 x 5,000 frames, 3 epochs)
-# generalise better than the preset's 24 walks for 6 epochs? Development houses 2 and 3 (house 3 was used for an
-# earlier reproduction, docs/results/repro_cpu_h34/, not for the deciding one). Alone on the cores: about 15 min per
-# R and 1-2 min per evaluation.
+# Prepared in session 16; run in session 17 (h3_e6, h3_w48, then h3_aug and h3_e9, added then; h2_* not run).
+# On houses 7-8 of the deciding reproduction R reached 0.90 of its label ceiling (issue 12's target: 0.97) while its
+# training accuracy was 0.91: a gap of 0.10 between the 24 training walks and fresh walks. Question: at the same
+# number of SGD steps, do twice the walks (48 x 5,000 frames, 3 epochs), or augmentation, generalise better than the
+# preset's 24 walks for 6 epochs? Does 1.5x the SGD steps (9 epochs)? Development houses 2 and 3 (house 3 was used
+# for an earlier reproduction, docs/results/repro_cpu_h34/, not for the deciding one). Alone on the cores: about
+# 15 min per R and 1-2 min per evaluation. Results: README.md, last section.
 cd /work/main
 source .venv/bin/activate
 export OMP_NUM_THREADS=1
