@@ -13,7 +13,6 @@ import json
 import multiprocessing as mp
 import os
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -27,6 +26,7 @@ from selfnav.learner.core import LearnerCore
 from selfnav.protocol import keys
 from selfnav.protocol.codec import decode, encode
 from selfnav.protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
+from selfnav.runtime.child import selfnav_argv, selfnav_env
 from selfnav.runtime.runs import free_endpoint
 from selfnav.runtime.workers import ActorWorker, LearnerWorker
 from selfnav.sim.env import make_env
@@ -67,9 +67,10 @@ def collect_zenoh(preset: str, house: str, n_actors: int, window: float) -> floa
             log.append((time.monotonic(), n))
 
     t.subscribe(keys.all_of("bench", "walk"), on)
-    procs = [subprocess.Popen([sys.executable, "-m", "selfnav", "actor", *_walk_cfg_args(preset, house), "--run",
-                               "bench", "--id", f"a{i}", "--connect", ep, "--seed", str(i + 1)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(n_actors)]
+    procs = [subprocess.Popen(selfnav_argv("actor", *_walk_cfg_args(preset, house), "--run", "bench", "--id", f"a{i}",
+                                           "--connect", ep, "--seed", str(i + 1)),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=selfnav_env())
+             for i in range(n_actors)]
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:  # warm-up counts from the first message of the last actor to start
@@ -144,8 +145,8 @@ def stage_sps(rows: list[dict]) -> dict:
 def train_stage_sps(preset: str, house: str, actors: int) -> dict:
     with tempfile.TemporaryDirectory() as out:
         run = os.path.join(out, "run")
-        subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", preset, "--house", house, "--out",
-                        run, "--actors", str(actors), "--no-progress"], check=True, capture_output=True, timeout=3600)
+        subprocess.run(selfnav_argv("train", "--preset", preset, "--house", house, "--out", run, "--actors", str(actors),
+                                    "--no-progress"), check=True, capture_output=True, timeout=3600, env=selfnav_env())
         rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
     return stage_sps(rows)
 

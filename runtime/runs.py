@@ -23,6 +23,7 @@ from selfnav.dashboards.mcap_record import WireRecorder
 from selfnav.learner.core import LearnerCore
 from selfnav.protocol.transport import (InProcBus, InProcTransport, ZenohSettings, ZenohTransport, read_auth_file,
                                         write_auth_file)
+from selfnav.runtime.child import selfnav_argv, selfnav_env
 from selfnav.runtime.workers import ActorWorker, LearnerWorker
 from selfnav.storage.atomic import atomic_write_text
 
@@ -376,7 +377,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
         if not os.path.exists(auth):
             write_auth_file(auth)
     read_auth_file(auth)  # a malformed file is named before anything starts
-    py = [sys.executable, "-m", "selfnav"]
+    py, env = selfnav_argv(), selfnav_env()
     cfg_args = [*cfg_args, "--auth", auth] + (["--zenoh-config", zenoh_config] if zenoh_config else [])
 
     def start_learner(endpoint: str) -> subprocess.Popen:
@@ -386,7 +387,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
                                 + (["--resume"] if resume else [])
                                 + ([] if progress else ["--no-progress"])
                                 + (["--init-from", init[0], "--init-stage", init[1]] if init else [])
-                                + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else []))
+                                + (["--rerun", rerun] if rerun and not rerun.endswith(".rrd") else []), env=env)
 
     def terminated(*_):
         raise KeyboardInterrupt  # SIGTERM (docker stop, a scheduler, kill) stops the run as Ctrl-C does
@@ -403,7 +404,7 @@ def launch(cfg_args: list[str], out: str, n_actors: int, run: str, endpoint: str
             log(f"{endpoint} was taken before the learner could listen on it: trying another port")
         actors = ActorPool(lambda i, seed_i, live: subprocess.Popen(
             py + ["actor", *cfg_args, "--run", run, "--id", f"a{i}", "--connect", endpoint, "--seed", str(seed_i),
-                  "--device", actor_device, *live], stdout=subprocess.DEVNULL), seed, max_restarts, log,
+                  "--device", actor_device, *live], stdout=subprocess.DEVNULL, env=env), seed, max_restarts, log,
             live=lambda i: (["--rerun", rerun] if rerun and i == 0 and not rerun.endswith(".rrd") else [])
             + (["--record", record_episodes] if record_episodes and i == 0 else []))
         if learner.poll() is None:

@@ -11,10 +11,10 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import tempfile
 import time
 
+from selfnav.runtime.child import selfnav_argv, selfnav_env
 from selfnav.storage.progress import progress_bar
 
 
@@ -57,9 +57,9 @@ def soak(preset: str = "quick", house: str = "0", minutes: float = 30.0, actors:
     os.makedirs(out, exist_ok=True)
     run = f"soak{os.getpid()}"
     folder = os.path.join(out, "run")
-    cmd = [sys.executable, "-m", "selfnav", "train", "--preset", preset, "--house", house, "--out", folder, "--run",
-           run, "--actors", str(actors), "--no-progress", "--set", "stages.explore_updates=100000000"]
-    launcher = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    cmd = selfnav_argv("train", "--preset", preset, "--house", house, "--out", folder, "--run", run, "--actors",
+                       str(actors), "--no-progress", "--set", "stages.explore_updates=100000000")
+    launcher = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=selfnav_env())
     samples, t0 = [], time.monotonic()
     metrics = os.path.join(folder, "metrics.jsonl")
     try:

@@ -1,0 +1,31 @@
+"""How this package starts another process of itself: `python -P -m selfnav ...` on the code this process runs.
+
+A plain `python -m selfnav` puts the working directory first on the child's `sys.path`, so a child started from a
+git checkout imports that checkout's `selfnav`, not the one its parent imported (a frozen worktree on `PYTHONPATH`,
+an installed wheel). `-P` drops that entry, and the parent's package root goes first on `PYTHONPATH`."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import selfnav
+
+
+def package_root() -> str:
+    """The folder that holds the `selfnav` package this process imported."""
+    return str(Path(selfnav.__file__).resolve().parent.parent)
+
+
+def selfnav_argv(*args: str) -> list[str]:
+    """The command line of `selfnav ARGS...` in a child process (pass `env=selfnav_env()` beside it)."""
+    return [sys.executable, "-P", "-m", "selfnav", *args]
+
+
+def selfnav_env(base: dict[str, str] | None = None) -> dict[str, str]:
+    """`base` (default: this process's environment) with this process's package root first on `PYTHONPATH`."""
+    env = dict(os.environ if base is None else base)
+    rest = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and p != package_root()]
+    env["PYTHONPATH"] = os.pathsep.join([package_root(), *rest])
+    return env
