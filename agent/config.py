@@ -148,6 +148,10 @@ class PPOConfig:
     presets whose navigation budget is far below the paper's; the cpu preset's value says what measured it."""
     navigate_clip: float | None = None
     """The navigation stage's PPO clipping (None: clip, as the paper)."""
+    navigate_epochs: int | None = None
+    """The navigation stage's passes over each batch (None: epochs, as the paper): more optimiser steps per collected
+    step, for presets whose navigation stage collects far fewer steps than the paper's. Not yet measured
+    (docs/results/nav_dev_h2/chain_s18.sh)."""
     hindsight_coef: float = 0.0
     """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
     x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
@@ -171,12 +175,13 @@ class PPOConfig:
     small step (`learner.ppo.scale_advantages`)."""
 
     def for_stage(self, stage: str) -> "PPOConfig":
-        """These settings as `stage`'s PPO uses them: the navigation stage takes navigate_lr and navigate_clip
-        where they are set."""
+        """These settings as `stage`'s PPO uses them: the navigation stage takes navigate_lr, navigate_clip and
+        navigate_epochs where they are set."""
         if stage != "navigate":
             return self
         return dataclasses.replace(self, lr=self.lr if self.navigate_lr is None else self.navigate_lr,
-                                   clip=self.clip if self.navigate_clip is None else self.navigate_clip)
+                                   clip=self.clip if self.navigate_clip is None else self.navigate_clip,
+                                   epochs=self.epochs if self.navigate_epochs is None else self.navigate_epochs)
 
 
 NAV_REWARDS = ("sparse_nav", "dense_nav", "oracle_goal", "oracle_progress")
@@ -319,6 +324,10 @@ class Config:
                         f"{self.policy.recent_views}")
         if self.policy.d_model % self.policy.heads:
             errs.append(f"policy.d_model ({self.policy.d_model}) must be divisible by policy.heads")
+        for name in ("epochs", "navigate_epochs"):
+            v = getattr(pp, name)
+            if v is not None and not (isinstance(v, int) and v >= 1):
+                errs.append(f"ppo.{name} must be a whole number at least 1, got {v}")
         if pp.minibatches < 1 or pp.minibatches > pp.episodes_per_batch:
             errs.append(f"ppo.minibatches must be in 1..episodes_per_batch, got {pp.minibatches}")
         if not 0 < pp.gamma <= 1 or not 0 <= pp.gae_lambda <= 1:
