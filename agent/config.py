@@ -416,7 +416,8 @@ def preset(name: str) -> Config:
             preset="cpu",
             env=EnvConfig(width=64, height=64, n_rooms=5),
             # 9 epochs: R's accuracy on fresh walks 0.808 (3) -> 0.863 (6) on house 2, 0.872 (6) -> 0.887 (9) on
-            # house 3, where twice the walks or augmentation at 6 epochs' SGD steps scored lower (docs/results/rnet_dev_h2/)
+            # house 3, where twice the walks or augmentation at 6 epochs' SGD steps scored lower
+            # (docs/results/rnet_dev_h2/)
             rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=9, lr=0.05,
                             sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),

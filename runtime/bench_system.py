@@ -145,8 +145,9 @@ def stage_sps(rows: list[dict]) -> dict:
 def train_stage_sps(preset: str, house: str, actors: int) -> dict:
     with tempfile.TemporaryDirectory() as out:
         run = os.path.join(out, "run")
-        subprocess.run(selfnav_argv("train", "--preset", preset, "--house", house, "--out", run, "--actors", str(actors),
-                                    "--no-progress"), check=True, capture_output=True, timeout=3600, env=selfnav_env())
+        subprocess.run(selfnav_argv("train", "--preset", preset, "--house", house, "--out", run, "--actors",
+                                    str(actors), "--no-progress"),
+                       check=True, capture_output=True, timeout=3600, env=selfnav_env())
         rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
     return stage_sps(rows)
 
