@@ -179,9 +179,8 @@ class PPOConfig:
         navigate_epochs where they are set."""
         if stage != "navigate":
             return self
-        return dataclasses.replace(self, lr=self.lr if self.navigate_lr is None else self.navigate_lr,
-                                   clip=self.clip if self.navigate_clip is None else self.navigate_clip,
-                                   epochs=self.epochs if self.navigate_epochs is None else self.navigate_epochs)
+        own = {name: getattr(self, f"navigate_{name}") for name in ("lr", "clip", "epochs")}
+        return dataclasses.replace(self, **{name: v for name, v in own.items() if v is not None})
 
 
 NAV_REWARDS = ("sparse_nav", "dense_nav", "oracle_goal", "oracle_progress")

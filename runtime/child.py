@@ -25,7 +25,7 @@ def selfnav_argv(*args: str) -> list[str]:
 
 def selfnav_env(base: dict[str, str] | None = None) -> dict[str, str]:
     """`base` (default: this process's environment) with this process's package root first on `PYTHONPATH`."""
-    env = dict(os.environ if base is None else base)
-    rest = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and p != package_root()]
-    env["PYTHONPATH"] = os.pathsep.join([package_root(), *rest])
+    env, root = dict(os.environ if base is None else base), package_root()
+    rest = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and p != root]
+    env["PYTHONPATH"] = os.pathsep.join([root, *rest])
     return env
