@@ -50,7 +50,8 @@ class PolicyAgent:
         self.gen = torch.Generator().manual_seed(seed)
 
     @staticmethod
-    def from_run(run: str, seed: int = 0, checkpoint: str | None = None, goal_blind: bool = False) -> "PolicyAgent":
+    def from_run(run: str, seed: int = 0, checkpoint: str | None = None, goal_blind: bool = False,
+                 greedy: bool = False) -> "PolicyAgent":
         path = checkpoint or os.path.join(run, "checkpoints", "final.pt")
         if not os.path.exists(path):
             raise FileNotFoundError(f"{run}: no {os.path.relpath(path, run)}; has the run finished?")
@@ -59,7 +60,8 @@ class PolicyAgent:
         models = build_models(cfg)
         for k, m in models.items():
             m.load_state_dict(ck["models"][k])
-        return PolicyAgent(models, cfg, seed, name="goal_blind" if goal_blind else "ours", goal_blind=goal_blind)
+        return PolicyAgent(models, cfg, seed, greedy=greedy, name="goal_blind" if goal_blind else "ours",
+                           goal_blind=goal_blind)
 
     @property
     def memory(self) -> SceneMemory:

@@ -56,24 +56,27 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
 
 def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, seed: int = 0,
              random_baseline: bool = False, quiet: bool = False, observer=None, checkpoint: str | None = None,
-             goal_blind: bool = False) -> dict:
+             goal_blind: bool = False, greedy: bool = False) -> dict:
     """Evaluate the run's final policies (or those of `checkpoint`, e.g. checkpoints/curve_00020.pt), Random, or
-    (goal_blind) the run's explorer in the navigation phase too, never shown the goal, on its house; the result
-    goes to RUN/eval.json (eval_random.json, eval_goal_blind.json, or eval_<checkpoint name>[_goal_blind].json)."""
-    if random_baseline and (checkpoint is not None or goal_blind):
-        raise ValueError(f"--random and {'--checkpoint' if checkpoint is not None else '--goal-blind'} exclude each "
-                         "other: Random has no weights")
+    (goal_blind) the run's explorer in the navigation phase too, never shown the goal, on its house; greedy takes
+    each policy's most likely action instead of sampling one. The result goes to RUN/eval.json (eval_random.json,
+    or eval[_<checkpoint name>][_goal_blind][_greedy].json)."""
+    if random_baseline and (checkpoint is not None or goal_blind or greedy):
+        flag = "--checkpoint" if checkpoint is not None else "--goal-blind" if goal_blind else "--greedy"
+        raise ValueError(f"--random and {flag} exclude each other: Random has no policy")
     agent = RandomAgent(seed) if random_baseline else PolicyAgent.from_run(run, seed=seed, checkpoint=checkpoint,
-                                                                          goal_blind=goal_blind)
+                                                                          goal_blind=goal_blind, greedy=greedy)
     house = run_house(run)
     res = evaluate(agent, agent_cfg(run), house, eval_set or os.path.join(run, "evalset.npz"), n_goals, seed=seed,
                    quiet=quiet, observer=observer)
     res["run"] = run
     res["method"] = "random" if random_baseline else "goal_blind" if goal_blind else "ours"
+    res["greedy"] = greedy
     if checkpoint is not None:
         res["checkpoint"] = checkpoint
     stem = "eval" if checkpoint is None else f"eval_{os.path.splitext(os.path.basename(checkpoint))[0]}"
-    name = "eval_random.json" if random_baseline else f"{stem}{'_goal_blind' if goal_blind else ''}.json"
+    name = ("eval_random.json" if random_baseline else
+            f"{stem}{'_goal_blind' if goal_blind else ''}{'_greedy' if greedy else ''}.json")
     atomic_write_text(os.path.join(run, name), json.dumps(res, indent=1))
     return res
 

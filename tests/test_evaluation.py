@@ -171,7 +171,7 @@ def test_metrics_take_plain_lists_and_edge_cases_by_hand():
     assert seeded_standard_error([[], []]) is None
 
 
-def test_eval_of_a_checkpoint_writes_its_own_file_and_uses_its_weights(tmp_path):
+def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights(tmp_path):
     import json
     import os
     import subprocess
@@ -181,6 +181,7 @@ def test_eval_of_a_checkpoint_writes_its_own_file_and_uses_its_weights(tmp_path)
 
     from selfnav.agent.config import preset
     from selfnav.evaluation.agents import PolicyAgent
+    from selfnav.evaluation.run_eval import eval_run
     from selfnav.runtime.runs import run_debug
 
     run = str(tmp_path / "run")
@@ -211,6 +212,13 @@ def test_eval_of_a_checkpoint_writes_its_own_file_and_uses_its_weights(tmp_path)
     assert saved["method"] == "goal_blind" and json.loads(r.stdout)["spl"] == saved["spl"]
     r = selfnav("--checkpoint", os.path.join(run, "checkpoints", "nope.pt"))
     assert r.returncode == 2 and "nope.pt" in r.stderr
+    with pytest.raises(ValueError, match="--random and --greedy exclude each other"):  # before anything loads
+        eval_run(run, random_baseline=True, greedy=True)
+    r = selfnav("--greedy", "--json")
+    assert r.returncode == 0, r.stderr
+    saved = json.load(open(os.path.join(run, "eval_greedy.json")))
+    assert saved["greedy"] is True and json.loads(r.stdout)["spl"] == saved["spl"]
+    assert json.load(open(os.path.join(run, "eval_goal_blind.json")))["greedy"] is False
 
 
 def test_a_goal_blind_agent_navigates_as_its_explorer_does():
@@ -219,12 +227,14 @@ def test_a_goal_blind_agent_navigates_as_its_explorer_does():
     import copy
 
     import numpy as np
+    import torch
 
     from selfnav.agent.config import preset
     from selfnav.agent.models import build_models
     from selfnav.evaluation.agents import PolicyAgent
 
     cfg = preset("tiny")
+    torch.manual_seed(0)  # an untrained policy's logits are small: some inits act alike on 40 shared draws
     models = build_models(cfg)
     rng = np.random.default_rng(0)
     views = rng.integers(0, 255, (40, cfg.env.height, cfg.env.width, 3), dtype=np.uint8)
@@ -237,3 +247,40 @@ def test_a_goal_blind_agent_navigates_as_its_explorer_does():
     blind = actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3, goal_blind=True), True)
     assert blind == actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3), False)
     assert blind != actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3), True)
+
+
+def test_a_greedy_agent_takes_the_most_likely_action_whatever_its_seed():
+    """eval --greedy: each action is the argmax of the policy's logits, so agents with other seeds act alike;
+    sampling agents with other seeds do not."""
+    import copy
+
+    import numpy as np
+    import torch
+
+    from selfnav.agent.config import preset
+    from selfnav.agent.models import build_models
+    from selfnav.evaluation.agents import PolicyAgent
+
+    cfg = preset("tiny")
+    torch.manual_seed(0)  # an untrained policy's logits are small: some inits act alike on 40 shared draws
+    models = build_models(cfg)
+    rng = np.random.default_rng(0)
+    views = rng.integers(0, 255, (40, cfg.env.height, cfg.env.width, 3), dtype=np.uint8)
+    goal = views[-1]
+
+    def actions(agent):
+        agent.reset()
+        return [agent.act(v, t, goal) for t, v in enumerate(views)]
+
+    greedy = actions(PolicyAgent(copy.deepcopy(models), cfg, seed=1, greedy=True))
+    assert greedy == actions(PolicyAgent(copy.deepcopy(models), cfg, seed=2, greedy=True))
+    assert actions(PolicyAgent(copy.deepcopy(models), cfg, seed=1)) != actions(
+        PolicyAgent(copy.deepcopy(models), cfg, seed=2))
+    agent = PolicyAgent(copy.deepcopy(models), cfg, greedy=True)  # the argmax of the logits it computes
+    agent.reset()
+    seen = []
+    policy = agent.step.policy
+    agent.step.policy = lambda *a, **k: seen.append(policy(*a, **k)) or seen[-1]
+    with torch.no_grad():
+        got = [agent.act(v, t, goal) for t, v in enumerate(views[:5])]
+    assert got == [int(logits[0].argmax()) for logits, _ in seen]
