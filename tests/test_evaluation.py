@@ -221,9 +221,8 @@ def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights
     assert json.load(open(os.path.join(run, "eval_goal_blind.json")))["greedy"] is False
 
 
-def test_a_goal_blind_agent_navigates_as_its_explorer_does():
-    """eval --goal-blind: given a goal, the agent takes the actions its exploration policy takes without one
-    (same weights, same draws), and not those of its navigation policy."""
+def _untrained_agents():
+    """(make(**kw) -> a PolicyAgent on copies of one untrained tiny model set, 40 random views, a goal view)."""
     import copy
 
     import numpy as np
@@ -236,47 +235,38 @@ def test_a_goal_blind_agent_navigates_as_its_explorer_does():
     cfg = preset("tiny")
     torch.manual_seed(0)  # an untrained policy's logits are small: some inits act alike on 40 shared draws
     models = build_models(cfg)
-    rng = np.random.default_rng(0)
-    views = rng.integers(0, 255, (40, cfg.env.height, cfg.env.width, 3), dtype=np.uint8)
-    goal = views[-1]
+    views = np.random.default_rng(0).integers(0, 255, (40, cfg.env.height, cfg.env.width, 3), dtype=np.uint8)
+    return (lambda **kw: PolicyAgent(copy.deepcopy(models), cfg, **kw)), views, views[-1]
+
+
+def test_a_goal_blind_agent_navigates_as_its_explorer_does():
+    """eval --goal-blind: given a goal, the agent takes the actions its exploration policy takes without one
+    (same weights, same draws), and not those of its navigation policy."""
+    make, views, goal = _untrained_agents()
 
     def actions(agent, with_goal):
         agent.reset()
         return [agent.act(v, t, goal if with_goal else None) for t, v in enumerate(views)]
 
-    blind = actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3, goal_blind=True), True)
-    assert blind == actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3), False)
-    assert blind != actions(PolicyAgent(copy.deepcopy(models), cfg, seed=3), True)
+    blind = actions(make(seed=3, goal_blind=True), True)
+    assert blind == actions(make(seed=3), False)
+    assert blind != actions(make(seed=3), True)
 
 
 def test_a_greedy_agent_takes_the_most_likely_action_whatever_its_seed():
     """eval --greedy: each action is the argmax of the policy's logits, so agents with other seeds act alike;
     sampling agents with other seeds do not."""
-    import copy
-
-    import numpy as np
     import torch
 
-    from selfnav.agent.config import preset
-    from selfnav.agent.models import build_models
-    from selfnav.evaluation.agents import PolicyAgent
-
-    cfg = preset("tiny")
-    torch.manual_seed(0)  # an untrained policy's logits are small: some inits act alike on 40 shared draws
-    models = build_models(cfg)
-    rng = np.random.default_rng(0)
-    views = rng.integers(0, 255, (40, cfg.env.height, cfg.env.width, 3), dtype=np.uint8)
-    goal = views[-1]
+    make, views, goal = _untrained_agents()
 
     def actions(agent):
         agent.reset()
         return [agent.act(v, t, goal) for t, v in enumerate(views)]
 
-    greedy = actions(PolicyAgent(copy.deepcopy(models), cfg, seed=1, greedy=True))
-    assert greedy == actions(PolicyAgent(copy.deepcopy(models), cfg, seed=2, greedy=True))
-    assert actions(PolicyAgent(copy.deepcopy(models), cfg, seed=1)) != actions(
-        PolicyAgent(copy.deepcopy(models), cfg, seed=2))
-    agent = PolicyAgent(copy.deepcopy(models), cfg, greedy=True)  # the argmax of the logits it computes
+    assert actions(make(seed=1, greedy=True)) == actions(make(seed=2, greedy=True))
+    assert actions(make(seed=1)) != actions(make(seed=2))
+    agent = make(greedy=True)  # the argmax of the logits it computes
     agent.reset()
     seen = []
     policy = agent.step.policy
