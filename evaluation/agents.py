@@ -40,9 +40,9 @@ class PolicyAgent:
     def __init__(self, models: dict, cfg: Config, seed: int = 0, greedy: bool = False, name: str = "ours",
                  goal_blind: bool = False):
         self.models, self.cfg, self.greedy, self.name = models, cfg, greedy, name
+        # goal_blind: navigate with the exploration policy, never shown the goal (a reference for how much of a
+        # score comes from moving as the explorer does rather than from the goal)
         self.goal_blind = goal_blind
-        """Navigate with the exploration policy, never shown the goal: a reference for how much of a score comes
-        from moving as the explorer does rather than from the goal."""
         for m in models.values():
             m.eval()
         self.step = AgentStep(models, cfg, 1)

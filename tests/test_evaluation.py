@@ -256,8 +256,6 @@ def test_a_goal_blind_agent_navigates_as_its_explorer_does():
 def test_a_greedy_agent_takes_the_most_likely_action_whatever_its_seed():
     """eval --greedy: each action is the argmax of the policy's logits, so agents with other seeds act alike;
     sampling agents with other seeds do not."""
-    import torch
-
     make, views, goal = _untrained_agents()
 
     def actions(agent):
@@ -271,6 +269,5 @@ def test_a_greedy_agent_takes_the_most_likely_action_whatever_its_seed():
     seen = []
     policy = agent.step.policy
     agent.step.policy = lambda *a, **k: seen.append(policy(*a, **k)) or seen[-1]
-    with torch.no_grad():
-        got = [agent.act(v, t, goal) for t, v in enumerate(views[:5])]
+    got = [agent.act(v, t, goal) for t, v in enumerate(views[:5])]
     assert got == [int(logits[0].argmax()) for logits, _ in seen]

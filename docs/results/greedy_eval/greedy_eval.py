@@ -21,13 +21,12 @@ def one(house_folder: str, seed: int, method: str) -> dict:
     import torch
 
     torch.set_num_threads(1)
-    from selfnav.evaluation.agents import PolicyAgent
+    from selfnav.evaluation.agents import PolicyAgent, run_house
     from selfnav.evaluation.run_eval import evaluate
 
     folder = os.path.join(house_folder, f"seed_{seed}") if seed else house_folder
     run = os.path.join(folder, method)
-    with open(os.path.join(run, "house.json")) as f:
-        house = json.load(f)["house"]
+    house = run_house(run)
     agent = PolicyAgent.from_run(run, seed=seed, greedy=True)  # the seed the reproduction evaluates with
     agent.name = method
     t0 = time.time()
