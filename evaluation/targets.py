@@ -74,6 +74,17 @@ def scale_targets(table: dict, coverage: dict, table_se: dict, coverage_se: dict
     return rows
 
 
+def _digits(row: dict) -> int:
+    """Decimals for a row's figures: 2, or as many more (up to 4) as a missed target needs for its figure not to
+    print as its goal and its shortfall not as 0 (0.967 against 0.97 is "0.967x", short by "0.003x")."""
+    digits = 2
+    while (row["holds"] is False and digits < 4
+           and (f"{row['short_by']:.{digits}f}" == f"{0:.{digits}f}"
+                or f"{row['value']:.{digits}f}" == f"{row['goal']:.{digits}f}")):
+        digits += 1
+    return digits
+
+
 def targets_markdown(rows: list[dict]) -> list[str]:
     """The report's section of the targets, one row each."""
     lines = ["## Targets at the cpu scale (issue 12)", "",
@@ -81,7 +92,8 @@ def targets_markdown(rows: list[dict]) -> list[str]:
              "short of its goal (for the time, how far over it), in the figure's unit; margin as in the claims.", "",
              "| target | measured | goal | holds | short by | margin (SE) |", "|---|---|---|---|---|---|"]
     for r in rows:
-        fmt = (lambda v: "—" if v is None else f"{v:.2f}{r['unit']}")
+        digits = _digits(r)
+        fmt = (lambda v: "—" if v is None else f"{v:.{digits}f}{r['unit']}")
         op = "<=" if r["unit"] == "h" else ">="
         holds = "—" if r["holds"] is None else ("yes" if r["holds"] else "no")
         margin = "—" if r["margin_se"] is None else f"{r['margin_se']:+.1f}"

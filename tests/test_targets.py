@@ -61,3 +61,14 @@ def test_missing_figures_are_neither_held_nor_missed():
     assert rows["SPL Supervised / Random"]["holds"] is None and rows["R geodesic ROC AUC"]["value"] is None
     assert rows["hours per house and seed (the slowest; at most)"]["holds"] is None
 
+
+
+def test_a_near_miss_never_prints_as_its_goal():
+    """R at 0.967 of the ceiling misses 0.97: two decimals would print it as 0.97x, short by 0.00x."""
+    table, cov, se, cse, _, timings = _figures()
+    rnet = {"mean": {"of_ceiling": 0.967, "geodesic_auc": 0.9499}}
+    rows = {r["target"]: r for r in scale_targets(table, cov, se, cse, rnet, timings)}
+    md = "\n".join(targets_markdown(list(rows.values())))
+    assert "| R temporal accuracy / label ceiling | 0.967x | >= 0.97x | no | 0.003x | — |" in md
+    assert "| R geodesic ROC AUC | 0.9499 | >= 0.95 | no | 0.0001 | — |" in md
+    assert "| SPL Supervised / Random | 3.00x | >= 1.5x | yes | 0.00x |" in md  # met: two decimals
