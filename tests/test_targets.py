@@ -62,7 +62,6 @@ def test_missing_figures_are_neither_held_nor_missed():
     assert rows["hours per house and seed (the slowest; at most)"]["holds"] is None
 
 
-
 def test_a_near_miss_never_prints_as_its_goal():
     """R at 0.967 of the ceiling misses 0.97: two decimals would print it as 0.97x, short by 0.00x."""
     table, cov, se, cse, _, timings = _figures()
