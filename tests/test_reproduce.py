@@ -273,3 +273,25 @@ def test_a_reference_row_some_seeds_lack_is_left_out_and_said():
     both = merge_house([{"random": res(0.1), "goal_blind": res(0.2)}, {"random": res(0.3), "goal_blind": res(0.4)}],
                        logs.append, 7)
     assert both["goal_blind"]["spl"] == pytest.approx(0.3) and both["goal_blind"]["n_seeds"] == 2
+
+
+def test_the_per_seed_table_shows_a_house_that_has_one_seed_so_far(tmp_path):
+    """A reproduction under way: house 9 has three seeds and house 10 one; house 10's cell is its one seed's SPL, not
+    a dash."""
+    from selfnav.agent.config import preset
+    from selfnav.evaluation.report import EXPLORE_ROWS, NAV_ROWS, merge_seeds, write_report
+
+    def result(spl_value, reached):
+        goals = [{"goal": i, "success": i < reached, "shortest_m": 2.0, "walked_m": 2.0 / spl_value * reached / 4}
+                 for i in range(4)]
+        return {"spl": spl_value, "success": reached / 4, "coverage_m2": 20.0, "coverage_m2_episodes": [19.0, 21.0],
+                "goals": goals}
+
+    methods = sorted(set(NAV_ROWS) | set(EXPLORE_ROWS))
+    results = {"9": {m: merge_seeds([result(0.1, 1), result(0.2, 2), result(0.3, 3)]) for m in methods},
+               "10": {m: result(0.25, 2) for m in methods}}
+    rep = write_report(str(tmp_path), preset("tiny"), results)
+    assert [s["spl"] for s in rep["per_seed"]["10"]["ours_dense"]] == [0.25]
+    md = open(tmp_path / "report.md").read()
+    table = md.split("## SPL (%) of each seed")[1].split("##")[0]
+    assert "| Ours-dense | 10.0 / 20.0 / 30.0 | 25.0 |" in table and "—" not in table
