@@ -194,8 +194,9 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
                           lambda res: _per_seed(res, res.get("coverage_m2_episodes") or []))
     episodes = sorted({len(_per_seed(results[h][m], results[h][m].get("coverage_m2_episodes") or [])[0])
                        for h in houses for m in EXPLORE_ROWS if m in results[h]})
-    seeds = {h: {m: results[h][m].get("seeds") or [{k: results[h][m].get(k) for k in ("spl", "success", "coverage_m2")}]
-                 for m in results[h]} for h in houses}  # a house with one seed so far: that seed's figures
+    one = ("spl", "success", "coverage_m2")  # a house with one seed so far: that seed's figures
+    seeds = {h: {m: res.get("seeds") or [{k: res.get(k) for k in one}] for m, res in results[h].items()}
+             for h in houses}
     n_seeds = max([1] + [results[h][m].get("n_seeds", 1) for h in houses for m in results[h]])
     st = cfg.stages
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,

@@ -281,9 +281,8 @@ def test_the_per_seed_table_shows_a_house_that_has_one_seed_so_far(tmp_path):
     from selfnav.agent.config import preset
     from selfnav.evaluation.report import EXPLORE_ROWS, NAV_ROWS, merge_seeds, write_report
 
-    def result(spl_value, reached):
-        goals = [{"goal": i, "success": i < reached, "shortest_m": 2.0, "walked_m": 2.0 / spl_value * reached / 4}
-                 for i in range(4)]
+    def result(spl_value, reached):  # 4 goals, the first `reached` of them reached on their shortest path
+        goals = [{"goal": i, "success": i < reached, "shortest_m": 2.0, "walked_m": 2.0} for i in range(4)]
         return {"spl": spl_value, "success": reached / 4, "coverage_m2": 20.0, "coverage_m2_episodes": [19.0, 21.0],
                 "goals": goals}
 
