@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 
-from selfnav.evaluation.metrics import goal_columns, spl_terms
+from selfnav.evaluation.metrics import goal_columns, seeded_standard_error, spl_terms
 
 PAIRS = [("ours_dense", "ours_sparse"), ("ours_sparse", "supervised_nav"), ("supervised_nav", "sptm"),
          ("sptm", "random"), ("ours_sparse", "random"), ("ours_dense", "random"), ("supervised_nav", "random")]
@@ -28,18 +28,14 @@ def per_goal(base: str, method: str) -> np.ndarray:
     return np.array(out)
 
 
-def se(x) -> float:
-    return float(np.std(x, ddof=1) / np.sqrt(len(x)))
-
-
 def main(base: str) -> None:
     print("| A - B | difference (SPL points) | unpaired SE | paired SE | per-goal correlation |")
     print("|---|---|---|---|---|")
     for a, b in PAIRS:
         A, B = per_goal(base, a), per_goal(base, b)
         d = A - B
-        paired = np.hypot(se(d.mean(0)), se(d.mean(1)))
-        unpaired = np.hypot(np.hypot(se(A.mean(0)), se(A.mean(1))), np.hypot(se(B.mean(0)), se(B.mean(1))))
+        paired = seeded_standard_error(list(d))  # the report's error, of the per-goal differences
+        unpaired = np.hypot(seeded_standard_error(list(A)), seeded_standard_error(list(B)))
         r = np.corrcoef(A.mean(0), B.mean(0))[0, 1]
         print(f"| {a} - {b} | {100 * d.mean():+.1f} | {100 * unpaired:.1f} | {100 * paired:.1f} | {r:.2f} |")
 

@@ -13,6 +13,8 @@ import sys
 
 import numpy as np
 
+from selfnav.evaluation.metrics import standard_error as se
+
 OWN = {"ours_sparse": "episode/goals_reached", "ours_dense": "episode/goals_reached",
        "supervised_nav": "episode/oracle_goals_reached"}
 TRUE = "episode/oracle_goals_reached"
@@ -21,10 +23,6 @@ TRUE = "episode/oracle_goals_reached"
 def runs(folder: str, method: str, name: str = "metrics.jsonl") -> list[str]:
     return sorted(glob.glob(os.path.join(folder, "house_*", method, name))
                   + glob.glob(os.path.join(folder, "house_*", "seed_*", method, name)))
-
-
-def se(x) -> float:
-    return float(np.std(x, ddof=1) / np.sqrt(len(x)))
 
 
 def ends(path: str, key: str, n: int = 10) -> tuple[float, float]:
