@@ -106,6 +106,9 @@ def paper_checks(table: dict, coverage: dict, table_se: dict | None = None, cove
     return checks
 
 
+SEED_FIGURES = ("spl", "success", "coverage_m2")  # what the report keeps of each seed's own result
+
+
 def merge_seeds(per_seed: list[dict]) -> dict:
     """One method's eval results of several training seeds (the same eval set) as one: SPL, success and coverage
     averaged over the seeds, every seed's goal records and coverage episodes in seed order (`n_seeds` says how to
@@ -117,7 +120,7 @@ def merge_seeds(per_seed: list[dict]) -> dict:
         out[k] = _mean(r.get(k) for r in per_seed)
     out["goals"] = [g for r in per_seed for g in r.get("goals") or []]
     out["coverage_m2_episodes"] = [c for r in per_seed for c in r.get("coverage_m2_episodes") or []]
-    out["seeds"] = [{k: r.get(k) for k in ("spl", "success", "coverage_m2")} for r in per_seed]
+    out["seeds"] = [{k: r.get(k) for k in SEED_FIGURES} for r in per_seed]
     out["n_seeds"] = len(per_seed)
     return out
 
@@ -194,9 +197,8 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
                           lambda res: _per_seed(res, res.get("coverage_m2_episodes") or []))
     episodes = sorted({len(_per_seed(results[h][m], results[h][m].get("coverage_m2_episodes") or [])[0])
                        for h in houses for m in EXPLORE_ROWS if m in results[h]})
-    one = ("spl", "success", "coverage_m2")  # a house with one seed so far: that seed's figures
-    seeds = {h: {m: res.get("seeds") or [{k: res.get(k) for k in one}] for m, res in results[h].items()}
-             for h in houses}
+    seeds = {h: {m: res.get("seeds") or [{k: res.get(k) for k in SEED_FIGURES}]  # one seed so far: its own
+                 for m, res in results[h].items()} for h in houses}
     n_seeds = max([1] + [results[h][m].get("n_seeds", 1) for h in houses for m in results[h]])
     st = cfg.stages
     report = {"preset": cfg.preset, "houses": houses, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,

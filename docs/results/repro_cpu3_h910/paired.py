@@ -12,6 +12,7 @@ import sys
 import numpy as np
 
 from selfnav.evaluation.metrics import goal_columns, seeded_standard_error, spl_terms
+from selfnav.runtime.reproduce import seed_folder
 
 PAIRS = [("ours_dense", "ours_sparse"), ("ours_sparse", "supervised_nav"), ("supervised_nav", "sptm"),
          ("sptm", "random"), ("ours_sparse", "random"), ("ours_dense", "random"), ("supervised_nav", "random")]
@@ -20,8 +21,8 @@ PAIRS = [("ours_dense", "ours_sparse"), ("ours_sparse", "supervised_nav"), ("sup
 def per_goal(base: str, method: str) -> np.ndarray:
     """seeds x goals: each goal's SPL term, goals in their eval-set order."""
     out = []
-    for seed in ("", "seed_1", "seed_2"):
-        path = os.path.join(base, seed, method, "eval.json")
+    for seed in range(3):
+        path = os.path.join(seed_folder(base, seed), method, "eval.json")
         if os.path.exists(path):
             goals = sorted(json.load(open(path))["goals"], key=lambda r: r["goal"])
             out.append(spl_terms(*goal_columns(goals)))

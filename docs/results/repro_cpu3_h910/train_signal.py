@@ -14,19 +14,25 @@ import sys
 import numpy as np
 
 from selfnav.evaluation.metrics import standard_error as se
+from selfnav.evaluation.report import _metric_rows
 
 OWN = {"ours_sparse": "episode/goals_reached", "ours_dense": "episode/goals_reached",
        "supervised_nav": "episode/oracle_goals_reached"}
 TRUE = "episode/oracle_goals_reached"
 
 
-def runs(folder: str, method: str, name: str = "metrics.jsonl") -> list[str]:
-    return sorted(glob.glob(os.path.join(folder, "house_*", method, name))
-                  + glob.glob(os.path.join(folder, "house_*", "seed_*", method, name)))
+def houses(folder: str) -> list[str]:
+    return sorted(os.path.basename(d)[len("house_"):] for d in glob.glob(os.path.join(folder, "house_*")))
 
 
-def ends(path: str, key: str, n: int = 10) -> tuple[float, float]:
-    rows = [json.loads(line) for line in open(path)]
+def curves(folder: str, method: str) -> list[dict]:
+    """Every house's and seed's curve.json of the method (seed 0 in the house folder, others under seed_<s>)."""
+    paths = sorted(glob.glob(os.path.join(folder, "house_*", method, "curve.json"))
+                   + glob.glob(os.path.join(folder, "house_*", "seed_*", method, "curve.json")))
+    return [json.load(open(p)) for p in paths]
+
+
+def ends(rows: list[dict], key: str, n: int = 10) -> tuple[float, float]:
     v = [r[key] for r in rows if r.get("stage") == "navigate" and key in r]
     return float(np.mean(v[:n])), float(np.mean(v[-n:]))
 
@@ -35,10 +41,10 @@ def main(folders: list[str]) -> None:
     print("| method | runs | own reward's goals/episode, first 10 -> last 10 updates | true goals (<= 1 m)/episode |")
     print("|---|---|---|---|")
     for m, own in OWN.items():
-        paths = [p for f in folders for p in runs(f, m)]
-        a = np.array([ends(p, own) for p in paths])
-        t = np.array([ends(p, TRUE) for p in paths])
-        print(f"| {m} | {len(paths)} | {a[:, 0].mean():.2f} -> {a[:, 1].mean():.2f} "
+        runs = [rows for f in folders for rows in _metric_rows(f, houses(f), m)]
+        a = np.array([ends(rows, own) for rows in runs])
+        t = np.array([ends(rows, TRUE) for rows in runs])
+        print(f"| {m} | {len(runs)} | {a[:, 0].mean():.2f} -> {a[:, 1].mean():.2f} "
               f"(change {np.mean(a[:, 1] - a[:, 0]):+.2f} ± {se(a[:, 1] - a[:, 0]):.2f}) | "
               f"{t[:, 0].mean():.2f} -> {t[:, 1].mean():.2f} "
               f"(change {np.mean(t[:, 1] - t[:, 0]):+.2f} ± {se(t[:, 1] - t[:, 0]):.2f}) |")
@@ -46,9 +52,9 @@ def main(folders: list[str]) -> None:
     print("| method | runs | SPL % at update 0 / 10 / 20 / 30 / 40 / 50 | update 50 minus update 0 |")
     print("|---|---|---|---|")
     for m in OWN:
-        curves = [json.load(open(p)) for f in folders for p in runs(f, m, "curve.json")]
-        updates = sorted({int(u) for c in curves for u in c})
-        a = 100 * np.array([[c[str(u)]["spl"] for u in updates] for c in curves])
+        cs = [c for f in folders for c in curves(f, m)]
+        updates = sorted({int(u) for c in cs for u in c})
+        a = 100 * np.array([[c[str(u)]["spl"] for u in updates] for c in cs])
         print(f"| {m} | {len(a)} | {' / '.join(f'{v:.1f}' for v in a.mean(0))} | "
               f"{np.mean(a[:, -1] - a[:, 0]):+.1f} ± {se(a[:, -1] - a[:, 0]):.1f} |")
 
