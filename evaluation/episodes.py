@@ -57,13 +57,37 @@ class Observers:
             o.goal_done(record, goal_state)
 
 
+def pursue_goal(env, agent, obs, t: int, goal, view, max_steps: int, on_step=None) -> tuple:
+    """One goal of the protocol: the agent acts towards `view` (seen at state `goal`) until it is within
+    SUCCESS_RADIUS of the goal (true geodesic distance) or has taken max_steps steps. on_step(t, obs, action), if
+    given, is told of each step. Returns (obs, t, {"success", "shortest_m" (from where the goal was given),
+    "walked_m", "steps"})."""
+    base = env.unwrapped
+    geo = base.geometry
+    field = geo.distance_field(geo.state_node(goal))
+    dist = lambda: float(field[geo.state_node(base.state)])  # noqa: E731
+    start_d = dist()
+    walked, used = 0.0, 0
+    reached = start_d <= SUCCESS_RADIUS
+    while not reached and used < max_steps:
+        x0, y0 = base.state.x, base.state.y
+        action = agent.act(obs, t, view)
+        obs, *_ = env.step(action)
+        t += 1
+        used += 1
+        walked += math.hypot(base.state.x - x0, base.state.y - y0)
+        reached = dist() <= SUCCESS_RADIUS
+        if on_step is not None:
+            on_step(t, obs, action)
+    return obs, t, {"success": bool(reached), "shortest_m": start_d, "walked_m": walked, "steps": used}
+
+
 def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps: int, seed: int = 0,
                     progress=None, observer=None) -> dict:
     """The protocol above over every goal of `evalset`. observer (optional, e.g. a Rerun recording) is told of
     every episode start `episode(k, env)`, every step `step(t, obs, env, goal_index, action)` (goal_index None while
     exploring; env the unwrapped env, for ground truth) and every finished goal `goal_done(record, goal_state)`."""
     base = env.unwrapped
-    geo = base.geometry
     records = []
     g = 0
     episode = 0
@@ -82,24 +106,11 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
         steps_left = nav_steps
         while steps_left > 0 and g < len(evalset):
             goal, view = evalset.states[g], evalset.views[g]
-            field = geo.distance_field(geo.state_node(goal))
-            dist = lambda: float(field[geo.state_node(base.state)])  # noqa: E731
-            start_d = dist()
-            walked, used = 0.0, 0
-            reached = start_d <= SUCCESS_RADIUS
-            while not reached and steps_left > 0:
-                x0, y0 = base.state.x, base.state.y
-                action = agent.act(obs, t, view)
-                obs, *_ = env.step(action)
-                t += 1
-                used += 1
-                steps_left -= 1
-                walked += math.hypot(base.state.x - x0, base.state.y - y0)
-                reached = dist() <= SUCCESS_RADIUS
-                if observer is not None:
-                    observer.step(t, obs, base, g, action)
-            records.append({"goal": g, "episode": episode, "success": bool(reached), "shortest_m": start_d,
-                            "walked_m": walked, "steps": used, "from_entrance_m": float(evalset.start_distance[g])})
+            on_step = None if observer is None else (lambda t, obs, a, g=g: observer.step(t, obs, base, g, a))
+            obs, t, trial = pursue_goal(env, agent, obs, t, goal, view, steps_left, on_step)
+            steps_left -= trial["steps"]
+            records.append({"goal": g, "episode": episode, **trial,
+                            "from_entrance_m": float(evalset.start_distance[g])})
             if observer is not None:
                 observer.goal_done(records[-1], goal)
             g += 1

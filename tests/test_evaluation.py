@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from selfnav.evaluation.episodes import explore_episode, navigation_eval
+from selfnav.evaluation.episodes import explore_episode, navigation_eval, pursue_goal
 from selfnav.evaluation.metrics import breakdown, spl, success_rate
 from selfnav.sim.evalset import EvalSet, make_eval_set
 from selfnav.sim.geometry import AgentState
@@ -83,6 +83,27 @@ def test_goal_switching_protocol(env, tmp_path):
     stuck = navigation_eval(env, Stuck(), es, explore_steps=3, nav_steps=10)
     assert stuck["n_goals"] == 4 and stuck["episodes"] == 4  # each failed goal ends its episode's budget
     assert stuck["success"] == sum(r["shortest_m"] <= 1.0 for r in stuck["goals"]) / 4
+
+
+def test_pursue_goal_stops_on_arrival_or_at_its_step_budget(env):
+    base = env.unwrapped
+    es = make_eval_set(env, 1, n=3, seed=3)
+    far = next(k for k in range(len(es)) if es.start_distance[k] > 3.0)
+    oracle = OracleAgent(env)
+    oracle.goal = es.states[far]
+    obs, _ = env.reset(seed=0)
+    steps = []
+    obs, t, trial = pursue_goal(env, oracle, obs, 5, es.states[far], es.views[far], 400,
+                                on_step=lambda t, o, a: steps.append(t))
+    assert trial["success"] and trial["shortest_m"] == es.start_distance[far]
+    assert t == 5 + trial["steps"] and steps == list(range(6, t + 1))  # one report per step, t counted on
+    assert base.geometry.geodesic(base.state, es.states[far]) <= 1.0 and trial["walked_m"] > 0
+    obs, _ = env.reset(seed=0)
+    obs, t, trial = pursue_goal(env, Stuck(), obs, 0, es.states[far], es.views[far], 7)
+    assert not trial["success"] and trial["steps"] == 7 and t == 7 and trial["walked_m"] == 0.0
+    here = base.state  # a goal where the agent stands is reached at once, with no step
+    obs, t, trial = pursue_goal(env, Stuck(), obs, t, here, es.views[far], 7)
+    assert trial == {"success": True, "shortest_m": 0.0, "walked_m": 0.0, "steps": 0} and t == 7
 
 
 class _Switching:

@@ -33,63 +33,55 @@ import numpy as np
 import torch
 
 from selfnav.evaluation.agents import PolicyAgent, run_house
-from selfnav.evaluation.episodes import SUCCESS_RADIUS
+from selfnav.evaluation.episodes import SUCCESS_RADIUS, pursue_goal
 from selfnav.evaluation.metrics import breakdown, goal_columns, spl, standard_error, spl_terms, success_rate
 from selfnav.evaluation.run_eval import agent_cfg, eval_env
+
+
+class _Recorder:
+    """The agent under evaluation, noting where each view that enters its SMB was seen (ground truth, aligned
+    with the memory's entries); random_nav: uniformly random actions while navigating (the SMB still grows)."""
+
+    def __init__(self, agent: PolicyAgent, base, random_nav: bool, seed: int):
+        self.agent, self.base, self.random_nav = agent, base, random_nav
+        self.rng = np.random.default_rng(seed)
+        self.seen = []
+
+    def act(self, obs, t, view=None) -> int:
+        before, state = self.agent.memory.size, self.base.state
+        if self.random_nav and view is not None:
+            self.agent.step.observe([obs], [t])
+            a = int(self.rng.integers(0, 3))
+        else:
+            a = self.agent.act(obs, t, view)
+        if self.agent.memory.size > before:
+            self.seen.append(state)
+        return a
 
 
 def smb_goal_eval(env, agent: PolicyAgent, n_goals: int, explore_steps: int, nav_steps: int, tau: float,
                   seed: int = 0, random_nav: bool = False) -> list[dict]:
     """The protocol above; random_nav: uniformly random actions while navigating (the SMB still grows)."""
-    base = env.unwrapped
-    geo = base.geometry
     records, episode = [], 0
     while len(records) < n_goals:
         obs, _ = env.reset(seed=seed + episode)
         agent.reset()
         agent.gen.manual_seed(seed + episode)  # the exploration phase is the same episode in every arm
         goal_rng = np.random.default_rng(seed + episode)
-        act_rng = np.random.default_rng(10_000 + seed + episode)
-        seen = []  # where each SMB entry was seen, aligned with the memory's entries
-
-        def act(obs, t, view=None):
-            before = agent.memory.size
-            state = base.state
-            if random_nav and view is not None:
-                agent.step.observe([obs], [t])
-                a = int(act_rng.integers(0, 3))
-            else:
-                a = agent.act(obs, t, view)
-            if agent.memory.size > before:
-                seen.append(state)
-            return a
-
+        rec = _Recorder(agent, env.unwrapped, random_nav, 10_000 + seed + episode)
         t = 0
         for _ in range(explore_steps):
-            obs, *_ = env.step(act(obs, t))
+            obs, *_ = env.step(rec.act(obs, t))
             t += 1
         steps_left = nav_steps
         while steps_left > 0 and len(records) < n_goals:
-            g_now = agent.step.embed([obs])[0]
-            probs = agent.memory.reach_probs(g_now).cpu().numpy()
+            probs = agent.memory.reach_probs(agent.step.embed([obs])[0]).cpu().numpy()
             far = np.flatnonzero(probs < tau)
             j = int(goal_rng.choice(far if len(far) else np.arange(agent.memory.size)))
-            view, goal = agent.memory.obs[j].copy(), seen[j]
-            field = geo.distance_field(geo.state_node(goal))
-            dist = lambda: float(field[geo.state_node(base.state)])  # noqa: E731
-            start_d = dist()
-            walked, used = 0.0, 0
-            reached = start_d <= SUCCESS_RADIUS
-            while not reached and steps_left > 0:
-                x0, y0 = base.state.x, base.state.y
-                obs, *_ = env.step(act(obs, t, view))
-                t += 1
-                used += 1
-                steps_left -= 1
-                walked += math.hypot(base.state.x - x0, base.state.y - y0)
-                reached = dist() <= SUCCESS_RADIUS
-            records.append({"episode": episode, "entry": j, "smb_size": int(agent.memory.size),
-                            "success": bool(reached), "shortest_m": start_d, "walked_m": walked, "steps": used})
+            obs, t, trial = pursue_goal(env, rec, obs, t, rec.seen[j], agent.memory.obs[j].copy(), steps_left)
+            steps_left -= trial["steps"]
+            # smb_size: the memory's size when the goal ended (it grows while navigating)
+            records.append({"episode": episode, "entry": j, "smb_size": int(agent.memory.size), **trial})
         episode += 1
     return records
 
