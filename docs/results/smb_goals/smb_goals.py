@@ -12,7 +12,8 @@ exploration steps from the entrance with the run's explorer, then 300 navigation
 at a true geodesic distance <= 1 m and the next is given at once; SPL from where each goal was given), with one
 change: each goal is an SMB entry the agent does not already stand at (R(x_t, m) < tau, drawn at random, as
 actors/core.py `_set_goal` draws them), scored by where that entry was seen. Every arm meets the same exploration
-episodes and the same goal draws (seeded per episode), so the arms differ only in the navigation actions.
+episodes and seeded goal draws, so the first goal of each episode is the same goal from the same place in every arm;
+later goals are drawn by the same rule from wherever each arm's agent is.
 
     python docs/results/smb_goals/smb_goals.py RUN [RUN ...] --goals 40 --out FILE.json
     python docs/results/smb_goals/smb_goals.py --table FILE.json [FILE.json ...]   # the tables: pooled, first goals
@@ -36,6 +37,7 @@ from selfnav.evaluation.agents import PolicyAgent, run_house
 from selfnav.evaluation.episodes import SUCCESS_RADIUS, pursue_goal
 from selfnav.evaluation.metrics import breakdown, goal_columns, spl, standard_error, spl_terms, success_rate
 from selfnav.evaluation.run_eval import agent_cfg, eval_env
+from selfnav.storage.atomic import atomic_write_text
 
 
 class _Recorder:
@@ -94,6 +96,12 @@ def summary(records: list[dict]) -> dict:
             "breakdown": breakdown(s, l, d), "episodes": len({r["episode"] for r in records})}
 
 
+def _pm(values) -> str:
+    """'mean ± SE' of per-goal values, in percent (no SE for a single value)."""
+    se = standard_error(values)
+    return f"{100 * np.mean(values):.1f}" + ("" if se is None else f" ± {100 * se:.1f}")
+
+
 def pooled(out: dict) -> str:
     """Per arm, over every run in `out`: SPL and success over all goals pooled (standard error over the runs'
     SPLs when there are several), mean shortest path, and the share of goals met within 1 m at once."""
@@ -113,7 +121,7 @@ def pooled(out: dict) -> str:
 
 
 def first_goals(out: dict) -> str:
-    """The first goal of every episode that each arm reached in every run: the same start and the same goal in
+    """The first goal of every episode that all three arms of a run scored: the same start and the same goal in
     every arm (the exploration is shared and the draw is seeded), so the arms compare goal by goal."""
     arms = ("untrained", "trained", "random_nav")
     agg = {a: [] for a in arms}
@@ -139,13 +147,12 @@ def first_goals(out: dict) -> str:
     lines = ["| arm | first goals | SPL % | success % | median steps of a success |", "|---|---|---|---|---|"]
     for a in arms:
         t, s, st = terms(a)
-        lines.append(f"| {a} | {len(t)} | {100 * t.mean():.1f} ± {100 * standard_error(t):.1f} | "
-                     f"{100 * s.mean():.0f} ± {100 * standard_error(s):.0f} | {np.median(st[s > 0]):.0f} |")
+        lines.append(f"| {a} | {len(t)} | {_pm(t)} | {_pm(s)} | {np.median(st[s > 0]) if s.any() else float('nan'):.0f} |")
     lines += ["", "| paired difference | SPL points | success points |", "|---|---|---|"]
     for a, b in (("trained", "untrained"), ("trained", "random_nav"), ("untrained", "random_nav")):
         (ta, sa, _), (tb, sb, _) = terms(a), terms(b)
-        lines.append(f"| {a} - {b} | {100 * (ta - tb).mean():+.1f} ± {100 * standard_error(ta - tb):.1f} | "
-                     f"{100 * (sa - sb).mean():+.0f} ± {100 * standard_error(sa - sb):.0f} |")
+        lines.append(f"| {a} - {b} | {'+' if (ta - tb).mean() >= 0 else ''}{_pm(ta - tb)} | "
+                     f"{'+' if (sa - sb).mean() >= 0 else ''}{_pm(sa - sb)} |")
     lines += ["", "| arm | goal's shortest m | first goals | success % | SPL % | median walked / shortest of a success |",
               "|---|---|---|---|---|---|"]
     for a in arms:
@@ -161,11 +168,11 @@ def first_goals(out: dict) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="*", help="trained Ours runs (RUN/checkpoints/curve_00000.pt and final.pt)")
-    p.add_argument("--goals", type=int, default=60, help="goals per arm and run (default 60)")
+    p.add_argument("--goals", type=int, default=40, help="goals per arm and run (default 40)")
     p.add_argument("--seed", type=int, default=0,
                    help="episode e resets the env with seed + e: a second sample needs a seed far from the first's")
     p.add_argument("--out", help="JSON file for the per-run, per-arm summaries (resumed when it exists)")
-    p.add_argument("--table", nargs="+", metavar="FILE", help="print the pooled table of these --out files only")
+    p.add_argument("--table", nargs="+", metavar="FILE", help="print the tables of these --out files only")
     a = p.parse_args(argv)
     if a.table:
         out = {k: v for path in a.table for k, v in json.load(open(path)).items()}
@@ -192,12 +199,11 @@ def main(argv=None) -> int:
             rec = smb_goal_eval(env, agent, a.goals, st.nav_explore_steps, st.nav_steps, cfg.memory.tau,
                                 seed=a.seed, random_nav=rnd)
             out[key] = {**summary(rec), "seconds": round(time.time() - t0, 1), "goals": rec}
-            print(f"{key}: SPL {100 * out[key]['spl']:.1f} ± {100 * out[key]['spl_se']:.1f}, success "
+            se = out[key]["spl_se"]  # None for a single goal
+            print(f"{key}: SPL {100 * out[key]['spl']:.1f}{'' if se is None else f' ± {100 * se:.1f}'}, success "
                   f"{100 * out[key]['success']:.0f}%, mean shortest {out[key]['mean_shortest_m']:.1f} m, "
                   f"{out[key]['seconds']:.0f} s", flush=True)
-            with open(a.out + ".tmp", "w") as f:
-                json.dump(out, f, indent=1)
-            os.replace(a.out + ".tmp", a.out)
+            atomic_write_text(a.out, json.dumps(out, indent=1))
         env.close()
     return 0
 
