@@ -15,6 +15,7 @@ import numpy as np
 
 from selfnav.evaluation.metrics import standard_error as se
 from selfnav.evaluation.report import _metric_rows
+from selfnav.runtime.reproduce import seed_folder
 
 OWN = {"ours_sparse": "episode/goals_reached", "ours_dense": "episode/goals_reached",
        "supervised_nav": "episode/oracle_goals_reached"}
@@ -26,10 +27,15 @@ def houses(folder: str) -> list[str]:
 
 
 def curves(folder: str, method: str) -> list[dict]:
-    """Every house's and seed's curve.json of the method (seed 0 in the house folder, others under seed_<s>)."""
-    paths = sorted(glob.glob(os.path.join(folder, "house_*", method, "curve.json"))
-                   + glob.glob(os.path.join(folder, "house_*", "seed_*", method, "curve.json")))
-    return [json.load(open(p)) for p in paths]
+    """Every house's and seed's curve.json of the method, seeds in order until one is missing."""
+    out = []
+    for h in houses(folder):
+        seed = 0
+        while os.path.exists(path := os.path.join(seed_folder(os.path.join(folder, f"house_{h}"), seed), method,
+                                                  "curve.json")):
+            out.append(json.load(open(path)))
+            seed += 1
+    return out
 
 
 def ends(rows: list[dict], key: str, n: int = 10) -> tuple[float, float]:

@@ -141,7 +141,7 @@ def first_goals(out: dict) -> str:
 
     def terms(a):
         gs = agg[a]
-        return (spl_terms(*([g[k] for g in gs] for k in ("success", "shortest_m", "walked_m"))),
+        return (spl_terms(*goal_columns(gs)),
                 np.array([g["success"] for g in gs], float), np.array([g["steps"] for g in gs]))
 
     lines = ["| arm | first goals | SPL % | success % | median steps of a success |", "|---|---|---|---|---|"]
@@ -159,7 +159,7 @@ def first_goals(out: dict) -> str:
         for lo, hi in ((0.0, 2.5), (2.5, 5.0), (5.0, math.inf)):
             gs = [g for g in agg[a] if lo <= g["shortest_m"] < hi]
             won = [g["walked_m"] / g["shortest_m"] for g in gs if g["success"] and g["shortest_m"] > 0]
-            t = spl_terms(*([g[k] for g in gs] for k in ("success", "shortest_m", "walked_m")))
+            t = spl_terms(*goal_columns(gs))
             lines.append(f"| {a} | {lo:g}-{hi:g} | {len(gs)} | {100 * np.mean([g['success'] for g in gs]):.0f} | "
                          f"{100 * t.mean():.0f} | {np.median(won) if won else float('nan'):.2f} |")
     return "\n".join(lines)
