@@ -259,7 +259,7 @@ class ActorCore:
         self.agent.reset(i)
         s.truth = self._new_truth(s.env)
         s.truth.coverage.visit(s.env.unwrapped.state)
-        s.goal = _Goal()
+        s.goal = _Goal(dense=DenseNavTracker(self.cfg.memory.dense_rule))
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}
         s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0, reached_true_m=0.0, reached_within_1m=0)
         s.out = _Outbox()

@@ -16,6 +16,8 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 
+from selfnav.agent.rewards import DENSE_RULES
+
 
 @dataclass
 class EnvConfig:
@@ -94,6 +96,11 @@ class MemoryConfig:
     beta_dense: float = 1.0
     """Scale of the dense navigation reward (eq. 7 pays one per memory-graph edge of progress; the paper states no
     scale: 1.0). A knob for this scale's coarse graphs, where a goal pays several edges against beta_nav's one."""
+    dense_rule: str = "minima"
+    """How the dense reward reads the graph distance l_t to the goal (`agent.rewards.dense_nav_rewards`): minima,
+    eq. 7 as the paper (new minima pay; walking away and back costs nothing but time); progress, l_{t-1} - l_t
+    signed, so a detour earns nothing net (a deviation, for the path efficiency Ours lacks at the cpu scale:
+    its successes walk 3.5-6.5x the shortest path, docs/results/smb_goals/)."""
 
 
 @dataclass
@@ -304,6 +311,8 @@ class Config:
             errs.append(f"memory.reach_graph_edges must be null or at least 0, got {m.reach_graph_edges}")
         if m.beta_dense < 0:
             errs.append(f"memory.beta_dense must be at least 0, got {m.beta_dense}")
+        if m.dense_rule not in DENSE_RULES:
+            errs.append(f"memory.dense_rule must be one of {', '.join(DENSE_RULES)}, got {m.dense_rule!r}")
         if m.capacity < 2:
             errs.append(f"memory.capacity must be at least 2, got {m.capacity}")
         if r.k < 1 or r.gamma < 1:

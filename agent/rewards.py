@@ -1,7 +1,7 @@
 """Every reward of the paper and its baselines, as pure functions of plain numbers or arrays.
 
 Intrinsic rewards (what the agent may use): `curiosity_reward` (ours, eq. 3), `ec_reward` (Episodic Curiosity's
-continuous bonus), `sparse_nav_reward` (eq. 6), `dense_nav_rewards` (eq. 7). Oracle rewards (ground truth, for the
+continuous bonus), `sparse_nav_reward` (eq. 6), `dense_nav_rewards` (eq. 7, and its signed-progress variant). Oracle rewards (ground truth, for the
 supervised baselines only) carry the `oracle_` prefix: `oracle_coverage_reward`, `oracle_goal_reward` (the paper's),
 and `OracleProgress` (new minima of the true geodesic distance: eq. 7's form on the truth, not in the paper).
 """
@@ -33,28 +33,37 @@ def sparse_nav_reward(reach_prob: float, tau: float, beta: float, prev_length: f
     return beta * float(reach_prob > tau and near)
 
 
-def dense_nav_rewards(lengths) -> np.ndarray:
-    """r_t = max(0, min_{t' < t} l_{t'} - l_t) over a sequence of graph distances l_t to the goal (eq. 7).
+DENSE_RULES = ("minima", "progress")
+"""How the dense navigation reward reads the graph distances l_t: minima, eq. 7 (new minima pay, nothing costs);
+progress, l_{t-1} - l_t signed (not in the paper: steps away from the goal cost what steps towards it pay)."""
 
-    r_0 = 0 (there is no earlier distance). Unreachable steps (l_t = inf) earn 0 and leave the running minimum as it
-    was; until a finite distance has been seen, the running minimum is undefined and rewards are 0. So the rewards
-    sum to (first finite l) - (smallest l reached): the graph distance at the start when the goal is reachable.
+
+def dense_nav_rewards(lengths, rule: str = "minima") -> np.ndarray:
+    """The dense rewards of a sequence of graph distances l_t to the goal.
+
+    minima (eq. 7): r_t = max(0, min_{t' < t} l_{t'} - l_t). r_0 = 0 (there is no earlier distance). Unreachable
+    steps (l_t = inf) earn 0 and leave the running minimum as it was; until a finite distance has been seen, the
+    running minimum is undefined and rewards are 0. So the rewards sum to (first finite l) - (smallest l reached):
+    the graph distance at the start when the goal is reachable. Walking away and back costs nothing but time.
+
+    progress (not in the paper): r_t = l_prev - l_t, l_prev the last finite distance before t, signed: a step away
+    costs what a step back pays, so a detour earns nothing net and a wrong localisation's "progress" is paid back
+    when it is corrected. The rewards sum to (first finite l) - (last finite l): potential-based shaping with
+    potential -l (Ng et al. 1999, at discount 1), which leaves the best policy of the sparse reward unchanged.
     """
-    out = np.zeros(len(lengths))
-    best = math.inf
-    for t, l in enumerate(lengths):
-        if math.isfinite(l):
-            if math.isfinite(best):
-                out[t] = max(0.0, best - l)
-            best = min(best, l)
-    return out
+    tracker = DenseNavTracker(rule)
+    return np.array([tracker(l) for l in lengths], dtype=float)
 
 
 class DenseNavTracker:
     """The online form of `dense_nav_rewards`: one call per step, same numbers."""
 
-    def __init__(self):
+    def __init__(self, rule: str = "minima"):
+        if rule not in DENSE_RULES:
+            raise ValueError(f"dense reward rule must be one of {DENSE_RULES}, got {rule!r}")
+        self.rule = rule
         self.best = math.inf
+        """minima: the smallest finite distance so far; progress: the last finite distance."""
 
     def reset(self):
         self.best = math.inf
@@ -62,8 +71,13 @@ class DenseNavTracker:
     def __call__(self, length: float) -> float:
         if not math.isfinite(length):
             return 0.0
-        r = max(0.0, self.best - length) if math.isfinite(self.best) else 0.0
-        self.best = min(self.best, length)
+        if not math.isfinite(self.best):
+            r = 0.0
+        elif self.rule == "minima":
+            r = max(0.0, self.best - length)
+        else:
+            r = self.best - length
+        self.best = min(self.best, length) if self.rule == "minima" else length
         return r
 
 

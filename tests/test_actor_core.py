@@ -159,6 +159,28 @@ def test_dense_reward_through_the_actor_on_a_scripted_path():
     assert dense == [0.5, 1.0, 0.0, 0.0, 0.5]
 
 
+def test_dense_progress_rule_through_the_actor():
+    """memory.dense_rule=progress reaches the actor's reward: the scripted path above (l = 4 at the goal's setting,
+    then 3, 1, 2, 4, 0) pays the signed l_{t-1} - l_t = 1, 2, -1, -2, 4, whose sum is the starting distance 4."""
+    from selfnav.agent.memory import MemoryStep
+
+    cfg = preset("tiny")
+    cfg.memory.dense_rule = "progress"
+    core = _chain_memory_actor(cfg)
+    s = core.slots[0]
+
+    class Pick4:
+        def choice(self, options):
+            return 4
+
+    core.rng = Pick4()
+    core._set_goal(0)
+    dense = [float(core._rewards(0, MemoryStep(0.0, False, False, c), True)[0][REWARD_INDEX["dense_nav"]])
+             for c in (1, 3, 2, 0, 4)]
+    assert dense == [1.0, 2.0, -1.0, -2.0, 4.0]
+    assert s.goal.dense.rule == "progress"
+
+
 def test_oracle_progress_through_the_actor():
     """The supervised baseline's dense oracle reward: each step pays per_metre times the true distance gained over
     the closest so far to its eval-set goal, so a goal's rewards sum to its start distance minus the closest. The

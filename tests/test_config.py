@@ -95,6 +95,10 @@ def test_the_navigation_stage_takes_its_own_lr_clip_and_epochs_where_set(tmp_pat
     d["ppo"]["hindsight_coef"], d["ppo"]["hindsight_horizon"], d["ppo"]["explorer_kl_coef"] = 0.0, 30, -1
     with pytest.raises(ValueError, match="ppo.explorer_kl_coef must be at least 0, got -1"):
         Config.from_dict(d)
+    d = cfg.to_dict()
+    d["memory"]["dense_rule"] = "signed"
+    with pytest.raises(ValueError, match="memory.dense_rule must be one of minima, progress, got 'signed'"):
+        Config.from_dict(d)
 
 
 def test_a_list_field_takes_json_or_commas():

@@ -50,6 +50,27 @@ def test_dense_navigation_unreachable_and_online():
     assert dense_nav_rewards([INF, INF]).sum() == 0
 
 
+def test_dense_progress_rule_hand_worked():
+    """The signed variant: l = 5, 4, 4, 6, 3, 5, 2 pays l_{t-1} - l_t = 0, 1, 0, -2, 3, -2, 3, which sum to
+    l_0 - l_T (a detour earns nothing net), where eq. 7's minima pay 1 + 1 + 1 for the same walk. Unreachable steps
+    pay 0 and the next finite step pays from the last finite one; the online tracker gives the same numbers."""
+    l = [5, 4, 4, 6, 3, 5, 2]
+    assert list(dense_nav_rewards(l, "progress")) == [0, 1, 0, -2, 3, -2, 3]
+    assert dense_nav_rewards(l, "progress").sum() == l[0] - l[-1]
+    u = [INF, 5, INF, 7, 3, INF]
+    assert list(dense_nav_rewards(u, "progress")) == [0, 0, 0, -2, 4, 0]
+    tr = DenseNavTracker("progress")
+    assert [tr(x) for x in u] == list(dense_nav_rewards(u, "progress"))
+    tr.reset()
+    assert tr(9) == 0 and tr(8) == 1  # a new goal starts from its own first distance
+    rng = np.random.default_rng(1)
+    for _ in range(20):  # a random walk's rewards telescope: first finite distance minus last
+        seq = list(rng.integers(0, 10, 30).astype(float))
+        assert dense_nav_rewards(seq, "progress").sum() == seq[0] - seq[-1]
+    with pytest.raises(ValueError, match="dense reward rule must be one of"):
+        DenseNavTracker("signed")
+
+
 def test_oracle_rewards():
     assert oracle_coverage_reward(True) == 1.0 and oracle_coverage_reward(False) == 0.0
     assert oracle_goal_reward(0.99) == 10.0 and oracle_goal_reward(1.0) == 0.0
