@@ -374,12 +374,7 @@ class ActorCore:
             feat = self.agent.embed([view])[0]
             goal.key = rnet.memory_key(feat[None])[0]
         else:
-            probs = memory.reach_probs(self.agent.g[i]).cpu().numpy()
-            far = np.flatnonzero(probs < self.cfg.memory.tau)
-            if limit is not None and memory.prev_closest is not None:  # near on the agent's own graph first
-                within = memory.graph.distances_from(memory.prev_closest)[far] <= limit
-                far = far[within] if within.any() else far
-            j = int(self.rng.choice(far if len(far) else np.arange(memory.size)))
+            j = int(self.rng.choice(memory.goal_candidates(self.agent.g[i], self.cfg.memory.tau, limit)))
             view, feat = memory.obs[j], memory.feats[j]
             goal.index, goal.node, s.truth.goal_state, goal.key = j, j, s.truth.mem_states[j], memory.keys[j]
         goal.images.append(view.copy())

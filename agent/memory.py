@@ -126,6 +126,17 @@ class SceneMemory:
         return torch.sigmoid(self.rnet.logits_from_keys(q, self.keys[: self.size]))  # [J]
 
     @torch.no_grad()
+    def goal_candidates(self, g_x: torch.Tensor, tau: float, within: float | None = None) -> np.ndarray:
+        """The entries a navigation goal is drawn from (uniformly), standing at the view with feature g_x: those it
+        is not already at, R(x_t, m) < tau; with `within`, first those of them at most that many graph edges from
+        the agent's localisation p_{t-1} (a curriculum), while any is. Every entry when none is far."""
+        far = np.flatnonzero(self.reach_probs(g_x).cpu().numpy() < tau)
+        if within is not None and self.prev_closest is not None:
+            near = self.graph.distances_from(self.prev_closest)[far] <= within
+            far = far[near] if near.any() else far
+        return far if len(far) else np.arange(self.size)
+
+    @torch.no_grad()
     def step(self, g_x: torch.Tensor, obs: np.ndarray, t: int) -> MemoryStep:
         """The SMB update rule (eq. 1) and the graph update, for the view x_t with feature g_x at step t."""
         probs = self.reach_probs(g_x)

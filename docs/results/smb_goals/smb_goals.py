@@ -77,9 +77,7 @@ def smb_goal_eval(env, agent: PolicyAgent, n_goals: int, explore_steps: int, nav
             t += 1
         steps_left = nav_steps
         while steps_left > 0 and len(records) < n_goals:
-            probs = agent.memory.reach_probs(agent.step.embed([obs])[0]).cpu().numpy()
-            far = np.flatnonzero(probs < tau)
-            j = int(goal_rng.choice(far if len(far) else np.arange(agent.memory.size)))
+            j = int(goal_rng.choice(agent.memory.goal_candidates(agent.step.embed([obs])[0], tau)))
             obs, t, trial = pursue_goal(env, rec, obs, t, rec.seen[j], agent.memory.obs[j].copy(), steps_left)
             steps_left -= trial["steps"]
             # smb_size: the memory's size when the goal ended (it grows while navigating)
