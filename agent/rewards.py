@@ -1,9 +1,10 @@
 """Every reward of the paper and its baselines, as pure functions of plain numbers or arrays.
 
 Intrinsic rewards (what the agent may use): `curiosity_reward` (ours, eq. 3), `ec_reward` (Episodic Curiosity's
-continuous bonus), `sparse_nav_reward` (eq. 6), `dense_nav_rewards` (eq. 7, and its signed-progress variant). Oracle rewards (ground truth, for the
-supervised baselines only) carry the `oracle_` prefix: `oracle_coverage_reward`, `oracle_goal_reward` (the paper's),
-and `OracleProgress` (new minima of the true geodesic distance: eq. 7's form on the truth, not in the paper).
+continuous bonus), `sparse_nav_reward` (eq. 6), `dense_nav_rewards` (eq. 7, and its signed-progress variant).
+Oracle rewards (ground truth, for the supervised baselines only) carry the `oracle_` prefix:
+`oracle_coverage_reward`, `oracle_goal_reward` (the paper's), and `OracleProgress` (new minima of the true geodesic
+distance: eq. 7's form on the truth, not in the paper).
 """
 
 from __future__ import annotations

@@ -119,9 +119,10 @@ def test_memory_batch_pads_with_minus_one_steps():
 
 
 def test_goal_candidates_are_far_entries_nearest_first_on_the_graph():
-    """Entries at 0, 1.6, 3.2, 4.8, 6.4 on a line, walked there, back and there again, form the chain 0 - 1 - 2 - 3 - 4
-    both ways, the agent localised at entry 4 and standing at 6.4: R says it is at entry 4 only, so 0-3 are the goals; within 2 edges of entry 4, 2 and 3; within
-    0 edges none is far, so all the far ones again. An agent standing at the only entry gets that entry."""
+    """Entries at 0, 1.6, 3.2, 4.8, 6.4 on a line, walked there, back and there again, form the chain
+    0 - 1 - 2 - 3 - 4 both ways, the agent localised at entry 4 and standing at 6.4: R says it is at entry 4 only,
+    so 0-3 are the goals; within 2 edges of entry 4, 2 and 3; within 0 edges none is far, so all the far ones again.
+    An agent standing at the only entry gets that entry."""
     mem = _mem()
     _feed(mem, [0.0, 1.6, 3.2, 4.8, 6.4, 4.8, 3.2, 1.6, 0.0, 1.6, 3.2, 4.8, 6.4])
     assert mem.size == 5 and mem.prev_closest == 4
