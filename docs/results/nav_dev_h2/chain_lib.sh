@@ -6,6 +6,12 @@ source .venv/bin/activate
 export OMP_NUM_THREADS=1
 BASE=runs/dev_h2_base/checkpoints/final.pt
 ES=runs/dev_h2_base/evalset.npz
+base() {  # the base (R and exploration, about 35 minutes) and its eval set, made when runs/ lost them
+  [ -f $BASE ] || selfnav train --preset cpu --house 2 --out runs/dev_h2_base --set stages.navigate_updates=0 \
+    --no-progress > runs/dev_h2_base.log 2>&1
+  [ -f runs/dev_h2_base/eval_random.json ] || selfnav eval runs/dev_h2_base --random --json \
+    > runs/dev_h2_base.random.log 2>&1   # makes $ES (the run's default eval set) when absent
+}
 nav() {  # name, overrides...: trains runs/h2_<name> (two actors) and evaluates it, unless done
   name=$1; shift
   [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h2_$name.log 2>&1

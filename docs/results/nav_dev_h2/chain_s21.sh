@@ -10,10 +10,7 @@
 # not session 12's, so the preset's own three seeds run again beside the levers (interleaved: a chain cut short
 # still compares like with like). About 15 minutes a run.
 source "$(dirname "$0")/chain_lib.sh"
-[ -f $BASE ] || selfnav train --preset cpu --house 2 --out runs/dev_h2_base --set stages.navigate_updates=0 \
-  --no-progress > runs/dev_h2_base.log 2>&1
-[ -f runs/dev_h2_base/eval_random.json ] || selfnav eval runs/dev_h2_base --random --json \
-  > runs/dev_h2_base.random.log 2>&1   # makes $ES (the run's default eval set) when absent
+base
 B8="--threads 1 --set runtime.envs_per_actor=4 --set ppo.episodes_per_batch=8"
 for item in ${RUNS:-dense ep8 b8 dense_s1 ep8_s1 b8_s1 dense_s2 ep8_s2 b8_s2}; do
   case $item in

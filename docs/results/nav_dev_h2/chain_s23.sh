@@ -7,10 +7,7 @@
 # Three run seeds a side, interleaved with the preset's own (a chain cut short still compares like with like), from
 # one base (R and exploration, about 35 minutes; built first when runs/ lost it). About 15 minutes a run.
 source "$(dirname "$0")/chain_lib.sh"
-[ -f $BASE ] || selfnav train --preset cpu --house 2 --out runs/dev_h2_base --set stages.navigate_updates=0 \
-  --no-progress > runs/dev_h2_base.log 2>&1
-[ -f runs/dev_h2_base/eval_random.json ] || selfnav eval runs/dev_h2_base --random --json \
-  > runs/dev_h2_base.random.log 2>&1   # makes $ES (the run's default eval set) when absent
+base
 P="--set memory.dense_rule=progress"
 for item in ${RUNS:-dense prog dense_s1 prog_s1 dense_s2 prog_s2}; do
   case $item in
