@@ -100,7 +100,9 @@ class MemoryConfig:
     """How the dense reward reads the graph distance l_t to the goal (`agent.rewards.dense_nav_rewards`): minima,
     eq. 7 as the paper (new minima pay; walking away and back costs nothing but time); progress, l_{t-1} - l_t
     signed, so a detour earns nothing net (a deviation, for the path efficiency Ours lacks at the cpu scale:
-    its successes walk 3.5-6.5x the shortest path, docs/results/smb_goals/)."""
+    its successes walk 3.5-6.5x the shortest path, docs/results/smb_goals/). Measured at progress under Ours-dense
+    on house 2, three seeds a side: 13.5 ± 2.7 SPL against the preset's 16.5 ± 0.5, paths as long (2.8-3.9x the
+    shortest against 3.1-3.5x); minima in every preset (docs/results/nav_dev_h2/, session 23)."""
 
 
 @dataclass

@@ -49,8 +49,9 @@ def dense_nav_rewards(lengths, rule: str = "minima") -> np.ndarray:
 
     progress (not in the paper): r_t = l_prev - l_t, l_prev the last finite distance before t, signed: a step away
     costs what a step back pays, so a detour earns nothing net and a wrong localisation's "progress" is paid back
-    when it is corrected. The rewards sum to (first finite l) - (last finite l): potential-based shaping with
-    potential -l (Ng et al. 1999, at discount 1), which leaves the best policy of the sparse reward unchanged.
+    when it is corrected. The rewards sum to (first finite l) - (last finite l): close to potential-based shaping
+    with potential -l (Ng et al. 1999), which leaves the sparse reward's best policy unchanged; exact only at
+    discount 1 on a graph that does not change while the goal is pursued.
     """
     tracker = DenseNavTracker(rule)
     return np.array([tracker(l) for l in lengths], dtype=float)
