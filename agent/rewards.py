@@ -64,23 +64,20 @@ class DenseNavTracker:
         if rule not in DENSE_RULES:
             raise ValueError(f"dense reward rule must be one of {DENSE_RULES}, got {rule!r}")
         self.rule = rule
-        self.best = math.inf
-        """minima: the smallest finite distance so far; progress: the last finite distance."""
+        self.ref = math.inf
+        """What a step is paid against: minima, the smallest finite distance so far; progress, the last one."""
 
     def reset(self):
-        self.best = math.inf
+        self.ref = math.inf
 
     def __call__(self, length: float) -> float:
         if not math.isfinite(length):
             return 0.0
-        if not math.isfinite(self.best):
-            r = 0.0
-        elif self.rule == "minima":
-            r = max(0.0, self.best - length)
-        else:
-            r = self.best - length
-        self.best = min(self.best, length) if self.rule == "minima" else length
-        return r
+        ref, minima = self.ref, self.rule == "minima"
+        self.ref = min(ref, length) if minima else length
+        if not math.isfinite(ref):
+            return 0.0
+        return max(0.0, ref - length) if minima else ref - length
 
 
 def oracle_coverage_reward(new_cell: bool, bonus: float = 1.0) -> float:

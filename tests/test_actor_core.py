@@ -136,14 +136,12 @@ def test_goal_curriculum_picks_near_entries_first():
         assert core.slots[0].goal.node == expect
 
 
-def test_dense_reward_through_the_actor_on_a_scripted_path():
-    """Eq. 7 in the actor: on a chain graph 0 -> 1 -> 2 -> 3 -> 4 with goal 4, primed at the goal's setting from
-    p = 0 (l = 4), a localisation path 1, 3 (a jump), 2, 0, 4 has l = 3, 1, 2, 4, 0 and pays
-    max(0, min earlier l - l) = 1, 2, 0, 0, 1, times memory.beta_dense."""
+def _dense_on_the_scripted_path(cfg):
+    """The dense rewards the actor pays on a chain graph 0 -> 1 -> 2 -> 3 -> 4 with goal 4, primed at the goal's
+    setting from p = 0 (l = 4), along the localisation path 1, 3 (a jump), 2, 0, 4 (l = 3, 1, 2, 4, 0); and the
+    goal's tracker."""
     from selfnav.agent.memory import MemoryStep
 
-    cfg = preset("tiny")
-    cfg.memory.beta_dense = 0.5
     core = _chain_memory_actor(cfg)
     s = core.slots[0]
 
@@ -156,29 +154,26 @@ def test_dense_reward_through_the_actor_on_a_scripted_path():
     assert s.goal.node == 4
     dense = [float(core._rewards(0, MemoryStep(0.0, False, False, c), True)[0][REWARD_INDEX["dense_nav"]])
              for c in (1, 3, 2, 0, 4)]
+    return dense, s.goal.dense
+
+
+def test_dense_reward_through_the_actor_on_a_scripted_path():
+    """Eq. 7 in the actor: the scripted path (l = 4, then 3, 1, 2, 4, 0) pays max(0, min earlier l - l) = 1, 2, 0,
+    0, 1, times memory.beta_dense."""
+    cfg = preset("tiny")
+    cfg.memory.beta_dense = 0.5
+    dense, _ = _dense_on_the_scripted_path(cfg)
     assert dense == [0.5, 1.0, 0.0, 0.0, 0.5]
 
 
 def test_dense_progress_rule_through_the_actor():
-    """memory.dense_rule=progress reaches the actor's reward: the scripted path above (l = 4 at the goal's setting,
-    then 3, 1, 2, 4, 0) pays the signed l_{t-1} - l_t = 1, 2, -1, -2, 4, whose sum is the starting distance 4."""
-    from selfnav.agent.memory import MemoryStep
-
+    """memory.dense_rule=progress reaches the actor's reward: the scripted path (l = 4, then 3, 1, 2, 4, 0) pays
+    the signed l_{t-1} - l_t = 1, 2, -1, -2, 4, whose sum is the starting distance 4."""
     cfg = preset("tiny")
     cfg.memory.dense_rule = "progress"
-    core = _chain_memory_actor(cfg)
-    s = core.slots[0]
-
-    class Pick4:
-        def choice(self, options):
-            return 4
-
-    core.rng = Pick4()
-    core._set_goal(0)
-    dense = [float(core._rewards(0, MemoryStep(0.0, False, False, c), True)[0][REWARD_INDEX["dense_nav"]])
-             for c in (1, 3, 2, 0, 4)]
+    dense, tracker = _dense_on_the_scripted_path(cfg)
     assert dense == [1.0, 2.0, -1.0, -2.0, 4.0]
-    assert s.goal.dense.rule == "progress"
+    assert tracker.rule == "progress"
 
 
 def test_oracle_progress_through_the_actor():
