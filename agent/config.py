@@ -161,6 +161,9 @@ class PPOConfig:
     """The navigation stage's passes over each batch (None: epochs, as the paper): more optimiser steps per collected
     step, for presets whose navigation stage collects far fewer steps than the paper's. Not yet measured
     (docs/results/nav_dev_h2/chain_s18.sh)."""
+    navigate_gamma: float | None = None
+    """The navigation stage's discount (None: gamma, the paper's one value for both stages). A lower one makes an
+    early arrival worth more than a late one (at 0.99 a reward 30 steps later still counts 0.74); not in the paper."""
     hindsight_coef: float = 0.0
     """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
     x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
@@ -184,11 +187,11 @@ class PPOConfig:
     small step (`learner.ppo.scale_advantages`)."""
 
     def for_stage(self, stage: str) -> "PPOConfig":
-        """These settings as `stage`'s PPO uses them: the navigation stage takes navigate_lr, navigate_clip and
-        navigate_epochs where they are set."""
+        """These settings as `stage`'s PPO uses them: the navigation stage takes navigate_lr, navigate_clip,
+        navigate_epochs and navigate_gamma where they are set."""
         if stage != "navigate":
             return self
-        own = {name: getattr(self, f"navigate_{name}") for name in ("lr", "clip", "epochs")}
+        own = {name: getattr(self, f"navigate_{name}") for name in ("lr", "clip", "epochs", "gamma")}
         return dataclasses.replace(self, **{name: v for name, v in own.items() if v is not None})
 
 
@@ -342,6 +345,8 @@ class Config:
             errs.append(f"ppo.minibatches must be in 1..episodes_per_batch, got {pp.minibatches}")
         if not 0 < pp.gamma <= 1 or not 0 <= pp.gae_lambda <= 1:
             errs.append("ppo.gamma must be in (0, 1] and ppo.gae_lambda in [0, 1]")
+        if pp.navigate_gamma is not None and not 0 < pp.navigate_gamma <= 1:
+            errs.append(f"ppo.navigate_gamma must be in (0, 1], got {pp.navigate_gamma}")
         for name in ("lr", "navigate_lr"):
             v = getattr(pp, name)
             if v is not None and not v >= 0:

@@ -394,7 +394,7 @@ class LearnerCore:
             b["rewards"][i, :n] = torch.from_numpy(e["rewards"] @ w)
             b["dones"][i, :n] = torch.from_numpy(e["dones"])
             if not e["dones"][n - 1]:  # cut by the time limit: bootstrap r + gamma V(x_T), then close the window
-                b["rewards"][i, n - 1] += self.cfg.ppo.gamma * e.get("last_value", 0.0)
+                b["rewards"][i, n - 1] += self.cfg.ppo.for_stage(self.stage).gamma * e.get("last_value", 0.0)
                 b["dones"][i, n - 1] = True
             fresh = e["version"] >= version - self.cfg.ppo.max_policy_lag
             stale += int((~fresh).sum())

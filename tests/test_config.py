@@ -64,16 +64,17 @@ def test_actor_seed_auto_draws_a_fresh_seed_and_a_bad_one_is_named():
         actor_seed_arg("x1")
 
 
-def test_the_navigation_stage_takes_its_own_lr_clip_and_epochs_where_set(tmp_path):
+def test_the_navigation_stage_takes_its_own_lr_clip_epochs_and_gamma_where_set(tmp_path):
     from selfnav.learner.core import LearnerCore
 
     cfg = preset("tiny")
     assert cfg.ppo.for_stage("navigate").epochs == cfg.ppo.epochs  # unset: the shared value, as the paper
     cfg.ppo.lr, cfg.ppo.clip, cfg.ppo.navigate_lr, cfg.ppo.navigate_clip = 1e-4, 0.1, 3e-4, 0.2
     cfg.ppo.epochs, cfg.ppo.navigate_epochs = 4, 8
+    cfg.ppo.gamma, cfg.ppo.navigate_gamma = 0.99, 0.9
     explore, navigate = cfg.ppo.for_stage("explore"), cfg.ppo.for_stage("navigate")
-    assert (explore.lr, explore.clip, explore.epochs) == (1e-4, 0.1, 4)
-    assert (navigate.lr, navigate.clip, navigate.epochs) == (3e-4, 0.2, 8)
+    assert (explore.lr, explore.clip, explore.epochs, explore.gamma) == (1e-4, 0.1, 4, 0.99)
+    assert (navigate.lr, navigate.clip, navigate.epochs, navigate.gamma) == (3e-4, 0.2, 8, 0.9)
     cfg.ppo.warmup_steps = 1  # the optimisers' lr is the full lr from the first step
     core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
     assert [core.opt[n][0].param_groups[0]["lr"] for n in ("explore", "navigate")] == [1e-4, 3e-4]
@@ -83,6 +84,10 @@ def test_the_navigation_stage_takes_its_own_lr_clip_and_epochs_where_set(tmp_pat
         Config.from_dict(d)
     assert "ppo.navigate_clip must be in (0, 1), got 1.5" in str(e.value)
     assert "ppo.navigate_lr must be at least 0, got -1" in str(e.value)
+    d = cfg.to_dict()
+    d["ppo"]["navigate_gamma"] = 0
+    with pytest.raises(ValueError, match=r"ppo.navigate_gamma must be in \(0, 1\], got 0"):
+        Config.from_dict(d)
     d = cfg.to_dict()
     d["ppo"]["navigate_epochs"] = 0
     with pytest.raises(ValueError, match="ppo.navigate_epochs must be a whole number at least 1, got 0"):

@@ -135,6 +135,11 @@ def test_time_limit_bootstraps_from_the_critic(tmp_path):
     assert batch["rewards"].tolist() == [[1.0, 1.0, 3.0], [1.0, 1.0, 1.0], [1.0, 1.0, 0.0]]
     assert batch["dones"][:, 2].all() and not batch["dones"][0, :2].any()
     assert batch["dones"][2, 1]  # a shorter episode closes before its padding
+    cfg.ppo.navigate_gamma = 0.25  # the exploration stage keeps gamma; the navigation stage bootstraps with its own
+    assert core.make_batch([cut], version=0)[0]["rewards"][0, 2].item() == 3.0
+    core.stage = "navigate"
+    cut["rewards"] = np.zeros((3, len(REWARD_SOURCES)), np.float32)
+    assert core.make_batch([cut], version=0)[0]["rewards"][0, 2].item() == 1.0
 
 
 def test_resume_restores_counters_and_weights(tmp_path):
