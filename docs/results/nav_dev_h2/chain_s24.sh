@@ -6,10 +6,15 @@
 #        later counts 0.21 instead of 0.74, so an early arrival is worth more than a late one.
 #   ep8: twice the navigation stage's passes over each batch (ppo.navigate_epochs=8), more optimiser steps per step.
 # Interleaved (a chain cut short still compares like with like). About 15 minutes a run.
+# Session 25: session 24 was cut off with runs/ lost, so the base is rebuilt (about 35 minutes) and the preset's
+# three seeds rerun on it as the control (dense, dense_s1, dense_s2); g95 first, ep8 after it when time allows.
 source "$(dirname "$0")/chain_lib.sh"
 base
-for item in ${RUNS:-g95 ep8 g95_s1 ep8_s1 g95_s2 ep8_s2}; do
+for item in ${RUNS:-dense g95 dense_s1 g95_s1 dense_s2 g95_s2 ep8 ep8_s1 ep8_s2}; do
   case $item in
+    dense) nav dense ;;
+    dense_s1) nav dense_s1 --seed 1 ;;
+    dense_s2) nav dense_s2 --seed 2 ;;
     g95) nav g95 --set ppo.navigate_gamma=0.95 ;;
     g95_s1) nav g95_s1 --seed 1 --set ppo.navigate_gamma=0.95 ;;
     g95_s2) nav g95_s2 --seed 2 --set ppo.navigate_gamma=0.95 ;;
