@@ -2,6 +2,7 @@
 # navigation stage from that base under the paper's protocol and evaluates it; one trains session 14's diagnostic
 # setting (the supervised baseline, no exploration phase, respawn, one actor and one learner thread), with SUP.
 cd /work/main
+mkdir -p runs  # a fresh checkout has none
 source .venv/bin/activate
 export OMP_NUM_THREADS=1
 BASE=runs/dev_h2_base/checkpoints/final.pt
@@ -16,7 +17,7 @@ nav() {  # name, overrides...: trains runs/h2_<name> (two actors) and evaluates 
   name=$1; shift
   [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h2_$name.log 2>&1
   [ -f runs/h2_$name/eval.json ] || selfnav eval runs/h2_$name --eval-set $ES --json > runs/h2_$name.eval.log 2>&1
-  echo "$(date +%T) $name done"
+  if [ -f runs/h2_$name/eval.json ]; then echo "$(date +%T) $name done"; else echo "$(date +%T) $name FAILED"; fi
 }
 SUP="--set stages.navigate_policy=ff --set stages.nav_goals=evalset --set stages.nav_respawn=true --set stages.nav_explore_steps=0"
 one() {  # name, overrides...: trains runs/h2_<name> unless it is finished
