@@ -163,7 +163,9 @@ class PPOConfig:
     (docs/results/nav_dev_h2/chain_s18.sh)."""
     navigate_gamma: float | None = None
     """The navigation stage's discount (None: gamma, the paper's one value for both stages). A lower one makes an
-    early arrival worth more than a late one (at 0.99 a reward 30 steps later still counts 0.74); not in the paper."""
+    early arrival worth more than a late one (at 0.99 a reward 30 steps later still counts 0.74); not in the paper.
+    Measured at 0.95 on house 2 over three seeds (docs/results/nav_dev_h2/): +1.0 ± 1.5 SPL, successes walk 2.3-3.1x
+    the shortest path against 3.3-4.2x; not in any preset."""
     hindsight_coef: float = 0.0
     """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
     x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
