@@ -159,8 +159,8 @@ class PPOConfig:
     """The navigation stage's PPO clipping (None: clip, as the paper)."""
     navigate_epochs: int | None = None
     """The navigation stage's passes over each batch (None: epochs, as the paper): more optimiser steps per collected
-    step, for presets whose navigation stage collects far fewer steps than the paper's. Not yet measured
-    (docs/results/nav_dev_h2/chain_s18.sh)."""
+    step, for presets whose navigation stage collects far fewer steps than the paper's. Measured at 8 on house 2 over
+    three seeds (docs/results/nav_dev_h2/): -0.8 ± 2.3 SPL against the shared 4; not in any preset."""
     navigate_gamma: float | None = None
     """The navigation stage's discount (None: gamma, the paper's one value for both stages). A lower one makes an
     early arrival worth more than a late one (at 0.99 a reward 30 steps later still counts 0.74); not in the paper.
