@@ -6,8 +6,9 @@
 #        later counts 0.21 instead of 0.74, so an early arrival is worth more than a late one.
 #   ep8: twice the navigation stage's passes over each batch (ppo.navigate_epochs=8), more optimiser steps per step.
 # Interleaved (a chain cut short still compares like with like). About 15 minutes a run.
-# Sessions 25-26 (25 was cut off too; 26 ran it whole): session 24 was cut off with runs/ lost, so the base is rebuilt (about 35 minutes) and the preset's
-# three seeds rerun on it as the control (dense, dense_s1, dense_s2); g95 first, ep8 after it when time allows.
+# Sessions 25-26 (25 was cut off too; 26 ran it whole): session 24 was cut off with runs/ lost, so the base is
+# rebuilt (about 35 minutes) and the preset's three seeds rerun on it as the control (dense, dense_s1, dense_s2);
+# g95 first, ep8 after it when time allows.
 source "$(dirname "$0")/chain_lib.sh"
 base
 for item in ${RUNS:-dense g95 dense_s1 g95_s1 dense_s2 g95_s2 ep8 ep8_s1 ep8_s2}; do
