@@ -103,18 +103,22 @@ def painted_walk(rng, n=600):
 
 
 def test_r_learns_a_synthetic_walk_with_grouped_pairs():
-    rng = np.random.default_rng(0)
-    frames = painted_walk(rng)
+    """The median over three initialisations: one alone lands anywhere in 0.71-0.87 AUC (seeds 0-5 measured on
+    one machine; seed 0 alone passed on another), an untrained R scores about 0.5."""
     cfg = preset("tiny").rnet
     cfg.sampler, cfg.epochs, cfg.batch, cfg.lr, cfg.group_size = "groups", 12, 64, 0.05, 4
-    torch.manual_seed(0)
-    net = ReachabilityNet(cfg.g_width, 64)
-    hist = train_rnet_groups(net, [frames[:300], frames[300:]], cfg, rng)
-    assert hist[-1]["loss"] < hist[0]["loss"] and hist[0]["pairs"] > 0
     test = np.concatenate([sample_pairs(300, 500, cfg.k, cfg.gamma, np.random.default_rng(1)),
                            sample_pairs(300, 500, cfg.k, cfg.gamma, np.random.default_rng(2)) + [300, 300, 0]])
-    auc = roc_auc(predict_pairs(net, frames, test), test[:, 2])
-    assert auc > 0.75
+    aucs = []
+    for seed in range(3):
+        rng = np.random.default_rng(0)
+        frames = painted_walk(rng)
+        torch.manual_seed(seed)
+        net = ReachabilityNet(cfg.g_width, 64)
+        hist = train_rnet_groups(net, [frames[:300], frames[300:]], cfg, rng)
+        assert hist[-1]["loss"] < hist[0]["loss"] and hist[0]["pairs"] > 0
+        aucs.append(roc_auc(predict_pairs(net, frames, test), test[:, 2]))
+    assert np.median(aucs) > 0.75, aucs
 
 
 def test_r_learns_a_synthetic_walk():
