@@ -103,8 +103,8 @@ def painted_walk(rng, n=600):
 
 
 def test_r_learns_a_synthetic_walk_with_grouped_pairs():
-    """The median over three initialisations: one alone lands anywhere in 0.71-0.87 AUC (seeds 0-5 measured on
-    one machine; seed 0 alone passed on another), an untrained R scores about 0.5."""
+    """The median over three initialisations: one alone lands anywhere in 0.71-0.87 AUC after training (seeds 0-5
+    on one machine; seed 0 alone had passed in earlier sessions), untrained ones 0.50-0.55 (seeds 0-2)."""
     cfg = preset("tiny").rnet
     cfg.sampler, cfg.epochs, cfg.batch, cfg.lr, cfg.group_size = "groups", 12, 64, 0.05, 4
     test = np.concatenate([sample_pairs(300, 500, cfg.k, cfg.gamma, np.random.default_rng(1)),
