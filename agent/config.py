@@ -165,14 +165,15 @@ class PPOConfig:
     """The navigation stage's discount (None: gamma, the paper's one value for both stages). A lower one makes an
     early arrival worth more than a late one (at 0.99 a reward 30 steps later still counts 0.74); not in the paper.
     Measured at 0.95 on house 2 over three seeds (docs/results/nav_dev_h2/): +1.0 ± 1.5 SPL, successes walk 2.3-3.1x
-    the shortest path against 3.3-4.2x; not in any preset."""
+    the shortest path against 3.3-4.2x; at 0.9 +0.5 ± 2.0, successes 1.6-4.3x; not in any preset."""
     hindsight_coef: float = 0.0
     """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
     x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
     the goal, and the policy is trained by cross-entropy to take the action it took, pi(a_t | x_t, x*=x_u) (goal-
     conditioned supervised learning, Ghosh et al. 2021), a dense signal for the goal's input weights
     (`learner.ppo.hindsight_goals`). Measured at weight 1, horizon 30, on house 2 at the cpu budget, it taught no
-    use of the goal and cost SPL (docs/results/nav_dev_h2/, session 15): off in every preset."""
+    use of the goal and cost SPL (docs/results/nav_dev_h2/, session 15); at horizon 5 under the paper's protocol,
+    three seeds, +1.6 ± 1.8 SPL with its cross-entropy again tracking the entropy (session 27): off in every preset."""
     hindsight_horizon: int = 30
     """The latest future step a hindsight goal is drawn from (uniform over 1..horizon steps ahead, within the
     current goal's segment: not across an arrival, a goal switch or a respawn)."""
@@ -181,8 +182,9 @@ class PPOConfig:
     near the trained explorer's on the same view and memory (not in the paper; 0: off). The explorer ignoring its goal
     scores as much SPL as the trained navigators at the cpu budget (docs/results/repro_cpu2_h78/, house 8); started
     as the explorer, a navigator went from 15.0 to 13.7 SPL in training on house 2 (within the errors). The penalty
-    is meant to keep what the explorer does well while PPO learns the goal (`learner.ppo.reference_kl`); not yet
-    measured (docs/results/nav_dev_h2/chain_kl.sh)."""
+    is meant to keep what the explorer does well while PPO learns the goal (`learner.ppo.reference_kl`). Measured at
+    0.1 with `stages.nav_init=explore` on house 2 over three seeds (docs/results/nav_dev_h2/, session 27): -0.6 ±
+    1.5 SPL against the preset, below the explorer's own goal-blind score; not in any preset."""
     adv_norm: str = "batch"
     """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
     batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a
