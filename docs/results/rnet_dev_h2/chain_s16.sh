@@ -1,6 +1,7 @@
 #!/bin/bash
 # Prepared in session 16; run in session 17 (h3_e6, h3_w48, then h3_aug and h3_e9, added then; h2_* not run);
-# h3_e12 added and run in session 27, after the navigation chain (nav_dev_h2/chain_s27.sh).
+# h3_e12 and h3_e9b (its control, today's code) added and run in session 27, after the navigation chain
+# (nav_dev_h2/chain_s27.sh).
 # On houses 7-8 of the deciding reproduction R reached 0.90 of its label ceiling (issue 12's target: 0.97) while its
 # training accuracy was 0.91: a gap of 0.10 between the 24 training walks and fresh walks. Question: at the same
 # number of SGD steps, do twice the walks (48 x 5,000 frames, 3 epochs), or augmentation, generalise better than the
@@ -27,6 +28,7 @@ for item in ${RUNS:-h3_e6 h3_w48 h2_e6 h2_w48}; do
     h3_aug) r rnet_h3_aug 3 --set rnet.augment_shift=4 ;;               # the preset's walks and epochs, augmented
     h3_e9) r rnet_h3_e9 3 --set rnet.epochs=9 ;;                         # the preset's walks, 1.5x the SGD steps
     h3_e12) r rnet_h3_e12 3 --set rnet.epochs=12 ;;                      # session 27: 2x the SGD steps of 6 epochs
+    h3_e9b) r rnet_h3_e9b 3 --set rnet.epochs=9 ;;                       # session 27: the preset again, as h3_e12's control
   esac
 done
 echo "$(date +%T) chain finished"
