@@ -28,7 +28,7 @@ for item in ${RUNS:-h3_e6 h3_w48 h2_e6 h2_w48}; do
     h3_aug) r rnet_h3_aug 3 --set rnet.augment_shift=4 ;;               # the preset's walks and epochs, augmented
     h3_e9) r rnet_h3_e9 3 --set rnet.epochs=9 ;;                         # the preset's walks, 1.5x the SGD steps
     h3_e12) r rnet_h3_e12 3 --set rnet.epochs=12 ;;                      # session 27: 2x the SGD steps of 6 epochs
-    h3_e9b) r rnet_h3_e9b 3 --set rnet.epochs=9 ;;                       # session 27: the preset again, as h3_e12's control
+    h3_e9b) r rnet_h3_e9b 3 --set rnet.epochs=9 ;;                       # session 27: the preset, h3_e12's control
   esac
 done
 echo "$(date +%T) chain finished"
