@@ -142,7 +142,9 @@ def _train(name, base, preset_name, house, folder, run, mode, actors, extra_over
         run_debug(cfg, house, run, n_actors=actors, seed=seed, resume=resume, progress=False, quiet=True,
                   init=init_arg)
     else:
-        args = ["--preset", preset_name, "--house", str(house), *extra_overrides, *_override_args(overrides)]
+        # the command's own --set overrides first, each behind its flag, then the method's (which win)
+        sets = [arg for o in extra_overrides for arg in ("--set", o)]
+        args = ["--preset", preset_name, "--house", str(house), *sets, *_override_args(overrides)]
         rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg, seed=seed)
         if rc == EXIT_STOPPED:  # Ctrl-C or SIGTERM: the whole reproduction stops (rerun it to go on)
             raise KeyboardInterrupt

@@ -239,6 +239,25 @@ def test_a_training_stopped_by_ctrl_c_or_sigterm_stops_the_reproduction(tmp_path
                   [], lambda s: None)
 
 
+def test_reproduce_set_reaches_the_training_processes_it_launches(tmp_path, monkeypatch):
+    """`reproduce --set X=V` in zenoh mode: the learner and actors it launches parse their arguments to a config
+    holding V, and the method's own overrides too (the overrides used to be passed bare, without --set, so every
+    training exited with a usage error)."""
+    import selfnav.runtime.reproduce as rp
+    from selfnav.agent.config import preset
+    from selfnav.cli import build_parser
+    from selfnav.cli.common import config_of
+
+    calls = []
+    monkeypatch.setattr(rp, "launch", lambda args, *a, **k: calls.append(args) or 0)
+    rp._train("ours_sparse", preset("tiny"), "tiny", 1, str(tmp_path), str(tmp_path / "ours_sparse"), "zenoh", 1,
+              ["ppo.navigate_gamma=0.95", "rnet.epochs=2"], lambda s: None)
+    a = build_parser().parse_args(["learner", *calls[0], "--out", str(tmp_path / "ours_sparse"), "--run", "r"])
+    cfg = config_of(a)
+    assert cfg.ppo.navigate_gamma == 0.95 and cfg.rnet.epochs == 2
+    assert list(cfg.stages.navigate_rewards) == rp.METHODS["ours_sparse"][0]["stages.navigate_rewards"]
+
+
 def test_rnet_table_means_over_seeds_and_houses_by_hand():
     from selfnav.evaluation.report import rnet_table
 
