@@ -64,14 +64,17 @@ METHODS = {
 
 
 def method_config(base: Config, overrides: dict) -> Config:
-    return apply_overrides(base, _override_args(overrides)[1::2])
+    return apply_overrides(base, _override_items(overrides))
 
 
-def _override_args(overrides: dict) -> list[str]:
-    out = []
-    for path, v in overrides.items():
-        out += ["--set", f"{path}={json.dumps(v)}"]
-    return out
+def _override_items(overrides: dict) -> list[str]:
+    """A method's overrides as SECTION.FIELD=VALUE items, values in JSON."""
+    return [f"{path}={json.dumps(v)}" for path, v in overrides.items()]
+
+
+def _set_args(items: list[str]) -> list[str]:
+    """SECTION.FIELD=VALUE items as a command line's arguments, each behind its --set."""
+    return [arg for item in items for arg in ("--set", item)]
 
 
 class StaleRunError(ValueError):
@@ -142,9 +145,9 @@ def _train(name, base, preset_name, house, folder, run, mode, actors, extra_over
         run_debug(cfg, house, run, n_actors=actors, seed=seed, resume=resume, progress=False, quiet=True,
                   init=init_arg)
     else:
-        # the command's own --set overrides first, each behind its flag, then the method's (which win)
-        sets = [arg for o in extra_overrides for arg in ("--set", o)]
-        args = ["--preset", preset_name, "--house", str(house), *sets, *_override_args(overrides)]
+        # the command's own --set overrides first, then the method's (which win)
+        args = ["--preset", preset_name, "--house", str(house), *_set_args([*extra_overrides,
+                                                                            *_override_items(overrides)])]
         rc = launch(args, run, actors, f"{name}", resume=resume, progress=False, init=init_arg, seed=seed)
         if rc == EXIT_STOPPED:  # Ctrl-C or SIGTERM: the whole reproduction stops (rerun it to go on)
             raise KeyboardInterrupt

@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 
-from selfnav.evaluation.metrics import goal_columns, spl_terms
+from selfnav.evaluation.metrics import goal_columns, spl_terms, standard_error
 
 
 def spl(path: str) -> float:
@@ -24,7 +24,8 @@ def seeds(arm: str) -> list:
 
 
 def mean_se(v: list) -> tuple:
-    return float(np.mean(v)), float(np.std(v, ddof=1) / np.sqrt(len(v))) if len(v) > 1 else float("nan")
+    se = standard_error(v)
+    return float(np.mean(v)), float("nan") if se is None else se
 
 
 if len(sys.argv) < 3:
