@@ -4,17 +4,7 @@
 # gave 0.890 on fresh walks (97.0% of the label ceiling) against 0.885 at 9: within the pair sampling error. The
 # deciding reproduction (houses 9-10) has R at 96.0% of its ceiling against issue 12's 97%. Alone on the cores:
 # about 15-20 min per R and 1-2 min per evaluation. Run from a frozen worktree (bash reads a script as it goes).
-cd /work/main
-source .venv/bin/activate
-export OMP_NUM_THREADS=1
-r() {  # name, house, overrides...
-  name=$1; house=$2; shift 2
-  [ -f runs/$name/eval.json ] && return  # finished; otherwise train (resuming from the last epoch) and evaluate
-  selfnav rnet train --preset cpu --house $house --out runs/$name --resume "$@" >> runs/$name.log 2>&1 &&
-    selfnav rnet eval runs/$name --json > runs/$name/eval.part 2> runs/$name.eval.log &&
-    mv runs/$name/eval.part runs/$name/eval.json
-  echo "$(date +%T) $name done"
-}
+source "$(dirname "$0")/../rnet_dev_h2/rnet_lib.sh"
 for item in ${RUNS:-h11_e12 h11_e9}; do
   case $item in
     h11_e12) r rnet_h11_e12 11 --set rnet.epochs=12 ;;

@@ -8,17 +8,7 @@
 # preset's 24 walks for 6 epochs? Does 1.5x the SGD steps (9 epochs)? Development houses 2 and 3 (house 3 was used
 # for an earlier reproduction, docs/results/repro_cpu_h34/, not for the deciding one). Alone on the cores: about
 # 15 min per R and 1-2 min per evaluation. Results: README.md, last section.
-cd /work/main
-source .venv/bin/activate
-export OMP_NUM_THREADS=1
-r() {  # name, house, overrides...
-  name=$1; house=$2; shift 2
-  [ -f runs/$name/eval.json ] && return  # finished; otherwise train (resuming from the last epoch) and evaluate
-  selfnav rnet train --preset cpu --house $house --out runs/$name --resume "$@" >> runs/$name.log 2>&1 &&
-    selfnav rnet eval runs/$name --json > runs/$name/eval.part 2> runs/$name.eval.log &&
-    mv runs/$name/eval.part runs/$name/eval.json
-  echo "$(date +%T) $name done"
-}
+source "$(dirname "$0")/rnet_lib.sh"
 for item in ${RUNS:-h3_e6 h3_w48 h2_e6 h2_w48}; do
   case $item in
     h3_e6) r rnet_h3_e6 3 ;;                                          # the preset: 24 walks, 6 epochs
