@@ -165,7 +165,8 @@ class PPOConfig:
     """The navigation stage's discount (None: gamma, the paper's one value for both stages). A lower one makes an
     early arrival worth more than a late one (at 0.99 a reward 30 steps later still counts 0.74); not in the paper.
     Measured at 0.95 on house 2 over three seeds (docs/results/nav_dev_h2/): +1.0 ± 1.5 SPL, successes walk 2.3-3.1x
-    the shortest path against 3.3-4.2x; at 0.9 +0.5 ± 2.0, successes 1.6-4.3x; not in any preset."""
+    the shortest path against 3.3-4.2x; at 0.9 +0.5 ± 2.0, successes 1.6-4.3x. At 0.95 on fresh house 11 (one seed,
+    docs/results/repro_g95/) Ours-dense scored 0.74x Random, successes 5.5x the shortest path: not in any preset."""
     hindsight_coef: float = 0.0
     """Weight of a self-supervised hindsight loss on the navigation policy (not in the paper; 0: off): for a step
     x_t of its own trajectory, a view x_u it went on to see within hindsight_horizon steps of the same goal becomes
@@ -436,7 +437,8 @@ def preset(name: str) -> Config:
             env=EnvConfig(width=64, height=64, n_rooms=5),
             # 9 epochs: R's accuracy on fresh walks 0.808 (3) -> 0.863 (6) on house 2, 0.872 (6) -> 0.887 (9) on
             # house 3, where twice the walks or augmentation at 6 epochs' SGD steps scored lower
-            # (docs/results/rnet_dev_h2/)
+            # (docs/results/rnet_dev_h2/); 12 epochs gained +0.5 points on house 3 and on fresh house 11, within the
+            # sampling error, and were not taken (docs/results/rnet_check_h11/)
             rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=9, lr=0.05,
                             sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
