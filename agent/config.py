@@ -70,6 +70,9 @@ class RNetConfig:
     random brightness scale in [0.8, 1.2] (0: none, as the paper). Measured at 4 on house 3 under the cpu preset:
     fresh-walk accuracy 0.821 against 0.872 without (docs/results/rnet_dev_h2/, session 17)."""
     lr: float = 0.1
+    lr_schedule: str = "constant"
+    """"constant": lr throughout, as the paper. "cosine": lr decays along half a cosine from lr to 0 over the
+    epochs' SGD steps (a deviation, for the cpu presets: see docs/results/rnet_dev_h2/, session 29)."""
     momentum: float = 0.9
     weight_decay: float = 1e-7
 
@@ -333,6 +336,8 @@ class Config:
             errs.append(f"rnet.g_width must be in (0, 4], got {r.g_width}")
         if r.sampler not in ("pairs", "groups"):
             errs.append(f"rnet.sampler must be 'pairs' or 'groups', got {r.sampler!r}")
+        if r.lr_schedule not in ("constant", "cosine"):
+            errs.append(f"rnet.lr_schedule must be 'constant' or 'cosine', got {r.lr_schedule!r}")
         if r.walks_per_batch < 1:
             errs.append(f"rnet.walks_per_batch must be at least 1, got {r.walks_per_batch}")
         if not 2 <= r.group_size <= 2 * r.k + 1 or r.group_size > r.batch:

@@ -22,6 +22,22 @@ def _check_stop(should_stop, epoch: int) -> None:
         raise TrainingStopped(f"stopped in epoch {epoch + 1}")
 
 
+def rnet_lr(cfg, step: int, total_steps: int) -> float:
+    """R's learning rate at SGD step `step` (0-based) of `total_steps`: cfg.lr ("constant", the paper), or half a
+    cosine from cfg.lr at step 0 towards 0 after the last step ("cosine"). A function of the step alone, so a run
+    resumed at an epoch boundary goes on with the same rates."""
+    if cfg.lr_schedule == "constant":
+        return cfg.lr
+    if cfg.lr_schedule == "cosine":
+        return 0.5 * cfg.lr * (1.0 + math.cos(math.pi * min(step, total_steps) / max(total_steps, 1)))
+    raise ValueError(f"rnet.lr_schedule must be 'constant' or 'cosine', got {cfg.lr_schedule!r}")
+
+
+def _set_lr(opt: torch.optim.Optimizer, lr: float) -> None:
+    for group in opt.param_groups:
+        group["lr"] = lr
+
+
 def sample_pairs(walk_len: int, n: int, k: int, gamma: int, rng: np.random.Generator) -> np.ndarray:
     """n balanced pairs from one walk of `walk_len` frames: rows (i, j, y) with y = 1 when |i - j| <= k and y = 0
     when |i - j| >= gamma * k; the order within each pair is random. Positives exclude i == j."""
@@ -154,6 +170,7 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
         tot, hits, n = 0.0, np.zeros(2), np.zeros(2)
         for _ in range(steps):
             _check_stop(should_stop, epoch)
+            _set_lr(opt, rnet_lr(cfg, epoch * steps + _, cfg.epochs * steps))
             walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng, cfg.walks_per_batch)
             lab_all = pair_labels(walk, t, cfg.k, cfg.gamma)
             i, j = np.nonzero(lab_all >= 0)  # f only on the labelled pairs
@@ -177,7 +194,7 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
                 progress.set_postfix(epoch=epoch + 1, loss=f"{tot / (_ + 1):.3f}",
                                      acc=f"{np.mean(hits / np.maximum(n, 1)):.3f}")
         stats = {"epoch": epoch + 1, "loss": tot / steps, "train_accuracy": float(np.mean(hits / np.maximum(n, 1))),
-                 "pairs": int(n.sum())}
+                 "pairs": int(n.sum()), "lr": opt.param_groups[0]["lr"]}
         history.append(stats)
         if on_epoch is not None:
             on_epoch(epoch + 1, net, opt, stats)
@@ -219,6 +236,7 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
         opt.load_state_dict(opt_state)
     frames_t = torch.from_numpy(frames)
     dev = model_device(net)
+    steps = -(-len(pairs) // cfg.batch)
     history = []
     for epoch in range(start_epoch, cfg.epochs):
         net.train()
@@ -229,6 +247,7 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
             if len(idx) < 2:
                 continue
             _check_stop(should_stop, epoch)
+            _set_lr(opt, rnet_lr(cfg, epoch * steps + b // cfg.batch, cfg.epochs * steps))
             xi, xj = frames_t[idx[:, 0]].to(dev), frames_t[idx[:, 1]].to(dev)
             y = torch.from_numpy(idx[:, 2]).to(dev)
             logits = net(xi, xj)
@@ -242,7 +261,8 @@ def train_rnet(net: ReachabilityNet, frames: np.ndarray, pairs: np.ndarray, cfg,
             if progress is not None:
                 progress.update(len(idx))
                 progress.set_postfix(epoch=epoch + 1, loss=f"{tot / n:.3f}", acc=f"{correct / n:.3f}")
-        stats = {"epoch": epoch + 1, "loss": tot / max(n, 1), "train_accuracy": correct / max(n, 1)}
+        stats = {"epoch": epoch + 1, "loss": tot / max(n, 1), "train_accuracy": correct / max(n, 1),
+                 "lr": opt.param_groups[0]["lr"]}
         history.append(stats)
         if on_epoch is not None:
             on_epoch(epoch + 1, net, opt, stats)

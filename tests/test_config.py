@@ -104,6 +104,10 @@ def test_the_navigation_stage_takes_its_own_lr_clip_epochs_and_gamma_where_set(t
     d["memory"]["dense_rule"] = "signed"
     with pytest.raises(ValueError, match="memory.dense_rule must be one of minima, progress, got 'signed'"):
         Config.from_dict(d)
+    d = cfg.to_dict()
+    d["rnet"]["lr_schedule"] = "step"
+    with pytest.raises(ValueError, match="rnet.lr_schedule must be 'constant' or 'cosine', got 'step'"):
+        Config.from_dict(d)
 
 
 def test_a_list_field_takes_json_or_commas():

@@ -5,7 +5,7 @@ import torch
 from selfnav.agent.config import preset
 from selfnav.agent.nets import ReachabilityNet
 from selfnav.learner.rnet import (augment_frames, balanced_pair_loss, group_batch, pair_labels, predict_pairs, roc_auc,
-                                  sample_pairs, train_rnet, train_rnet_groups)
+                                  rnet_lr, sample_pairs, train_rnet, train_rnet_groups)
 
 
 def test_sample_pairs_labels_balance_and_order():
@@ -119,6 +119,51 @@ def test_r_learns_a_synthetic_walk_with_grouped_pairs():
         assert hist[-1]["loss"] < hist[0]["loss"] and hist[0]["pairs"] > 0
         aucs.append(roc_auc(predict_pairs(net, frames, test), test[:, 2]))
     assert np.median(aucs) > 0.75, aucs
+
+
+def test_rnet_lr_constant_is_the_paper_and_cosine_decays_from_lr_to_zero():
+    cfg = preset("tiny").rnet
+    cfg.lr = 0.08
+    assert [rnet_lr(cfg, s, 100) for s in (0, 50, 99)] == [0.08] * 3
+    cfg.lr_schedule = "cosine"
+    lrs = [rnet_lr(cfg, s, 100) for s in range(101)]
+    assert lrs[0] == 0.08 and abs(lrs[50] - 0.04) < 1e-12 and lrs[100] == 0.0
+    assert all(a > b for a, b in zip(lrs, lrs[1:]))
+    cfg.lr_schedule = "step"
+    with pytest.raises(ValueError, match="rnet.lr_schedule"):
+        rnet_lr(cfg, 0, 10)
+
+
+@pytest.mark.parametrize("sampler", ["pairs", "groups"])
+def test_cosine_schedule_reaches_the_optimiser_and_survives_a_resume(sampler, monkeypatch):
+    """Every SGD step's rate follows the schedule over all the epochs' steps, and a run resumed at epoch 3 of 3
+    takes the rates that epoch had in the run that was not stopped."""
+    import selfnav.learner.rnet as rnet_mod
+
+    frames = painted_walk(np.random.default_rng(0))[:300]
+    cfg = preset("tiny").rnet
+    cfg.sampler, cfg.epochs, cfg.batch, cfg.lr, cfg.lr_schedule = sampler, 3, 64, 0.05, "cosine"
+    pairs = sample_pairs(300, 256, cfg.k, cfg.gamma, np.random.default_rng(1))
+    seen = []
+    set_lr = rnet_mod._set_lr
+    monkeypatch.setattr(rnet_mod, "_set_lr", lambda opt, lr: (seen.append(lr), set_lr(opt, lr)))
+
+    def run(start_epoch):
+        seen.clear()
+        torch.manual_seed(0)
+        net, rng = ReachabilityNet(cfg.g_width, 64), np.random.default_rng(5)
+        if sampler == "groups":
+            hist = train_rnet_groups(net, [frames], cfg, rng, start_epoch=start_epoch)
+        else:
+            hist = train_rnet(net, frames, pairs, cfg, rng, start_epoch=start_epoch)
+        return list(seen), hist
+
+    whole, hist = run(0)
+    assert len(whole) == 12  # 4 steps an epoch: 300 frames / 64, or 256 pairs / 64
+    assert whole[0] == cfg.lr and all(a > b for a, b in zip(whole, whole[1:])) and whole[-1] < 0.05 * cfg.lr
+    assert [h["lr"] for h in hist] == [whole[3], whole[7], whole[11]]
+    resumed, _ = run(2)
+    assert resumed == whole[8:]
 
 
 def test_r_learns_a_synthetic_walk():
