@@ -125,6 +125,11 @@ class PolicyConfig:
     """The navigation policy also sees g(x_t) and g(x*), the frozen stage-1 features, beside its CNN's (R is
     f(g(x_t), g(x*))). The paper's policies see g only through the SMB (False); a deviation for presets that choose
     it. The exploration policy is unchanged, so an exploration stage trained either way can be reused."""
+    goal_compare: bool = False
+    """The navigation policies (SMB and feed-forward) also see CNN(x_t) * CNN(x*) and |CNN(x_t) - CNN(x*)| beside
+    the two features (a siamese comparison: how far the view agrees with the goal, which the paper's linear layer on
+    [CNN(x_t), CNN(x*)] must otherwise learn to form). False is the paper; a deviation for presets that choose it
+    (docs/results/nav_dev_h2/, session 29). The exploration policy has no goal and is unchanged."""
     recent_views: int = 0
     """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
     acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does

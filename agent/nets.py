@@ -186,15 +186,19 @@ class MemoryTransformer(nn.Module):
         return self.ln2(e + self.drop(self.mlp(e)))
 
 
-def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal_id=None) -> torch.Tensor:
+def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal_id=None,
+                 compare: bool = False) -> torch.Tensor:
     """c_t of eqs. 2 and 7: CNN(x_t), or [CNN(x_t), CNN(x*)] with a goal; with g features, each CNN output is
-    followed by its view's g: [CNN(x_t), g(x_t), CNN(x*), g(x*)]. obs [E, T, H, W, 3] -> [E*T, C].
+    followed by its view's g: [CNN(x_t), g(x_t), CNN(x*), g(x*)]. With compare (policy.goal_compare) and a goal,
+    [CNN(x_t) * CNN(x*), |CNN(x_t) - CNN(x*)|] follow: the two views' agreement, which a linear layer on the
+    concatenation alone cannot form. obs [E, T, H, W, 3] -> [E*T, C].
 
     goal is each step's goal view [E, T, H, W, 3], or, with goal_id [E, T], the episodes' distinct goal views
     [E, G, H, W, 3] (goal_feat [E, G, D]) of which step t has goal_id[t]: the CNN then runs once per goal, not once
     per step (the same c_t and gradients; a PPO batch holds a few goals per 300 steps)."""
     E, T = obs.shape[:2]
-    parts = [cnn(obs.flatten(0, 1))]
+    c_obs = cnn(obs.flatten(0, 1))
+    parts = [c_obs]
     if feat is not None:
         parts.append(feat.flatten(0, 1))
     if goal is not None:
@@ -207,7 +211,14 @@ def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal
         parts.append(c_goal)
         if goal_feat is not None:
             parts.append(goal_feat.flatten(0, 1))
+        if compare:
+            parts += [c_obs * c_goal, (c_obs - c_goal).abs()]
     return torch.cat(parts, -1) if len(parts) > 1 else parts[0]
+
+
+def input_dim(cnn: PolicyCNN, g_dim: int, goal: bool, compare: bool) -> int:
+    """The width of policy_input's c_t."""
+    return (cnn.out_dim + g_dim) * (2 if goal else 1) + (2 * cnn.out_dim if goal and compare else 0)
 
 
 class SMBPolicy(nn.Module):
@@ -216,10 +227,12 @@ class SMBPolicy(nn.Module):
     recent_views, the attention also sees g of the policy's own last recent_views views (MemoryTransformer)."""
 
     def __init__(self, cnn: PolicyCNN, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float,
-                 max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0, recent_views: int = 0):
+                 max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0, recent_views: int = 0,
+                 goal_compare: bool = False):
         super().__init__()
         self.cnn, self.goal, self.g_dim, self.recent_views = cnn, goal, g_dim, recent_views
-        self.c_in = nn.Linear((cnn.out_dim + g_dim) * (2 if goal else 1), d_model)
+        self.goal_compare = goal_compare and goal
+        self.c_in = nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare), d_model)
         self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age, recent_views)
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
@@ -233,7 +246,7 @@ class SMBPolicy(nn.Module):
         logits [E, T, A] and value [E, T]."""
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
-                         goal_feat if self.g_dim else None, goal_id)
+                         goal_feat if self.g_dim else None, goal_id, self.goal_compare)
         c = self.c_in(c).view(E, T, -1)
         h = self.att(c, mem, mem_step, t, recent, recent_step)
         return self.pi(h), self.v(h).squeeze(-1)
@@ -243,10 +256,12 @@ class FeedForwardPolicy(nn.Module):
     """No memory: policy and value on c_t alone (the EC baseline and the no-memory ablation), or on
     [CNN(x_t), CNN(x*)] (goal=True: the supervised navigation baseline)."""
 
-    def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3, g_dim: int = 0):
+    def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3, g_dim: int = 0,
+                 goal_compare: bool = False):
         super().__init__()
         self.cnn, self.goal, self.g_dim = cnn, goal, g_dim
-        self.body = nn.Sequential(nn.Linear((cnn.out_dim + g_dim) * (2 if goal else 1), d_model), nn.ReLU())
+        self.goal_compare = goal_compare and goal
+        self.body = nn.Sequential(nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare), d_model), nn.ReLU())
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
 
@@ -254,7 +269,7 @@ class FeedForwardPolicy(nn.Module):
                 recent=None, recent_step=None):
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
-                         goal_feat if self.g_dim else None, goal_id)
+                         goal_feat if self.g_dim else None, goal_id, self.goal_compare)
         h = self.body(c).view(E, T, -1)
         return self.pi(h), self.v(h).squeeze(-1)
 
@@ -304,7 +319,9 @@ def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     g_dim = mem_dim if pc.see_g and kind.startswith("navigate") else 0  # the SMB holds g features: g's size
     if kind in ("explore", "navigate"):
         return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate",
-                         g_dim=g_dim, recent_views=pc.recent_views if kind == "navigate" else 0)
+                         g_dim=g_dim, recent_views=pc.recent_views if kind == "navigate" else 0,
+                         goal_compare=pc.goal_compare)
     if kind in ("explore_nomem", "navigate_ff"):
-        return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff", g_dim=g_dim)
+        return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff", g_dim=g_dim,
+                                 goal_compare=pc.goal_compare)
     raise ValueError(f"unknown policy kind {kind!r}")

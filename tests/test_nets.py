@@ -87,9 +87,11 @@ def test_a_warm_started_navigation_policy_acts_as_the_explorer_until_it_learns()
     from selfnav.agent.nets import warm_start_navigation
     cfg = preset("tiny")
     obs, t, mem, mem_step = _episode(cfg)
-    pairs = [("explore", "navigate", False), ("explore", "navigate", True), ("explore_nomem", "navigate_ff", False)]
-    for ek, nk, see_g in pairs:
-        cfg.policy.see_g = see_g
+    pairs = [("explore", "navigate", False, False), ("explore", "navigate", True, False),
+             ("explore_nomem", "navigate_ff", False, False), ("explore", "navigate", False, True),
+             ("explore_nomem", "navigate_ff", True, True)]
+    for ek, nk, see_g, compare in pairs:
+        cfg.policy.see_g, cfg.policy.goal_compare = see_g, compare
         torch.manual_seed(1)
         exp, nav = make_policy(ek, cfg, mem_dim=16).eval(), make_policy(nk, cfg, mem_dim=16).eval()
         feats = dict(feat=_feat(1, 12, 16, 2), goal_feat=_feat(1, 12, 16, 3)) if see_g else {}
@@ -99,13 +101,45 @@ def test_a_warm_started_navigation_policy_acts_as_the_explorer_until_it_learns()
         assert warm_start_navigation(nav, exp, whole=True)[-1] == "pi"
         for goal in (obs.flip(1), torch.zeros_like(obs)):
             logits, value = nav(obs, t, mem, mem_step, goal, **feats)
-            assert torch.allclose(logits, ref, atol=1e-5), (nk, see_g)
+            assert torch.allclose(logits, ref, atol=1e-5), (nk, see_g, compare)
         assert not torch.allclose(value, ref_v, atol=1e-3)
         nav.train()
         nav(obs, t, mem, mem_step, obs.flip(1), **feats)[0].sum().backward()
         first = nav.c_in if hasattr(nav, "c_in") else nav.body[0]
         assert first.weight.grad[:, exp.cnn.out_dim:].abs().sum() > 0  # the goal's columns learn
-    cfg.policy.see_g = False
+    cfg.policy.see_g = cfg.policy.goal_compare = False
+
+
+def test_goal_compare_adds_the_views_agreement():
+    """policy.goal_compare: c_t is [CNN(x_t), CNN(x*), CNN(x_t) * CNN(x*), |CNN(x_t) - CNN(x*)|]; the episodes'
+    distinct goals with goal_id give the same c_t as a goal per step; the explorer is unchanged."""
+    from selfnav.agent.nets import policy_input
+    cfg = preset("tiny")
+    cfg.policy.goal_compare = True
+    obs, t, mem, mem_step = _episode(cfg)
+    torch.manual_seed(0)
+    cnn = PolicyCNN(cfg.env.height, cfg.env.width, cfg.policy.cnn_channels, cfg.policy.cnn_kernels,
+                    cfg.policy.cnn_strides)
+    C = cnn.out_dim
+    goals = torch.stack([obs[0, 3], obs[0, 9]])[None]  # [1, G=2, H, W, 3]
+    goal_id = torch.tensor([[0] * 6 + [1] * 6])
+    per_step = goals[0, goal_id[0]][None]
+    c = policy_input(cnn, obs, per_step, compare=True)
+    a, b = cnn(obs.flatten(0, 1)), cnn(per_step.flatten(0, 1))
+    assert c.shape == (12, 4 * C)
+    assert torch.equal(c[:, :2 * C], torch.cat([a, b], 1))
+    assert torch.allclose(c[:, 2 * C:3 * C], a * b) and torch.allclose(c[:, 3 * C:], (a - b).abs())
+    assert torch.allclose(policy_input(cnn, obs, goals, goal_id=goal_id, compare=True), c, atol=1e-6)
+    assert c[3, 3 * C:].abs().sum() == 0 and c[4, 3 * C:].abs().sum() > 0  # step 3 stands at its goal's view
+    assert torch.equal(policy_input(cnn, obs, per_step), c[:, :2 * C])  # off: the paper's input
+    for kind, first in (("navigate", "c_in"), ("navigate_ff", "body")):
+        pol = make_policy(kind, cfg, mem_dim=16)
+        layer = getattr(pol, first) if first == "c_in" else pol.body[0]
+        assert layer.in_features == 4 * C
+        logits, _ = pol(obs, t, mem, mem_step, per_step)
+        logits.sum().backward()
+        assert layer.weight.grad[:, 2 * C:].abs().sum() > 0
+    assert make_policy("explore", cfg, mem_dim=16).c_in.in_features == C
 
 
 def test_without_a_whole_warm_start_only_the_cnn_is_shared():
