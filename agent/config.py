@@ -128,8 +128,9 @@ class PolicyConfig:
     goal_compare: bool = False
     """The navigation policies (SMB and feed-forward) also see CNN(x_t) * CNN(x*) and |CNN(x_t) - CNN(x*)| beside
     the two features (a siamese comparison: how far the view agrees with the goal, which the paper's linear layer on
-    [CNN(x_t), CNN(x*)] must otherwise learn to form). False is the paper; a deviation for presets that choose it
-    (docs/results/nav_dev_h2/, session 29). The exploration policy has no goal and is unchanged."""
+    [CNN(x_t), CNN(x*)] must otherwise learn to form). False is the paper; a deviation for presets that choose it.
+    The exploration policy has no goal and is unchanged. Measured under Ours-dense on house 2, three seeds: 13.1 ±
+    2.1 SPL against the preset's 12.9 ± 1.5 (docs/results/nav_dev_h2/, session 29)."""
     recent_views: int = 0
     """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
     acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does
