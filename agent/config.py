@@ -72,7 +72,8 @@ class RNetConfig:
     lr: float = 0.1
     lr_schedule: str = "constant"
     """"constant": lr throughout, as the paper. "cosine": lr decays along half a cosine from lr to 0 over the
-    epochs' SGD steps (a deviation, for the cpu presets: see docs/results/rnet_dev_h2/, session 29)."""
+    epochs' SGD steps (a deviation, the cpu preset's since session 29: +0.5 points of fresh-walk accuracy on houses 3
+    and 11 at 9 epochs, the same walks; docs/results/rnet_dev_h2/)."""
     momentum: float = 0.9
     weight_decay: float = 1e-7
 
@@ -449,9 +450,11 @@ def preset(name: str) -> Config:
             # 9 epochs: R's accuracy on fresh walks 0.808 (3) -> 0.863 (6) on house 2, 0.872 (6) -> 0.887 (9) on
             # house 3, where twice the walks or augmentation at 6 epochs' SGD steps scored lower
             # (docs/results/rnet_dev_h2/); 12 epochs gained +0.5 points on house 3 and on fresh house 11, within the
-            # sampling error, and were not taken (docs/results/rnet_check_h11/)
+            # sampling error, and were not taken (docs/results/rnet_check_h11/). The rate decays along half a cosine
+            # (since session 29): the same +0.5 points as 12 epochs on house 3 (0.885 -> 0.890) and on house 11 (0.865
+            # -> 0.870), same walks, at 9 epochs' cost; from 0.1 instead of 0.05, 0.892 and 0.870 (rnet_dev_h2/)
             rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=9, lr=0.05,
-                            sampler="groups", batch=256),
+                            lr_schedule="cosine", sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
             # navigation at 3x the paper's lr and 2x its clip: 50 updates at its 1e-4 / 0.1 moved the policy by a KL of

@@ -12,6 +12,7 @@ def test_presets_valid_and_round_trip():
         assert Config.from_dict(json.loads(cfg.to_json())) == cfg
     p = preset("paper")
     assert (p.env.width, p.env.height, p.rnet.k, p.rnet.batch, p.rnet.lr) == (160, 120, 5, 128, 0.1)
+    assert p.rnet.lr_schedule == "constant" and preset("cpu").rnet.lr_schedule == "cosine"  # the paper's rate is fixed
     assert (p.ppo.clip, p.ppo.entropy_coef, p.ppo.epochs, p.ppo.episodes_per_batch, p.ppo.lr) == (0.1, 0.01, 4, 16,
                                                                                                      1e-4)
     assert p.ppo.for_stage("navigate") == p.ppo  # the paper: one lr and one clip for both stages
