@@ -4,8 +4,8 @@
 # three run seeds, against the preset's three seeds on the same base (session 26's: h2_dense, h2_dense_s1,
 # h2_dense_s2, 10.3 / 15.4 / 13.1 SPL on the same 100 goals). Session 14's diagnostic found that 50 updates learn a
 # route through the house but barely the use of the goal; this gives the goal's comparison to the first layer
-# instead of leaving it to be learnt. About 12 min a run, alone on the cores. Run from a copy, with PYTHONPATH at a
-# frozen worktree that has policy.goal_compare (bash reads a script as it goes). The second chain,
+# instead of leaving it to be learnt. About 12 min a run, alone on the cores. Run from a copy (bash reads a script as
+# it goes); session 29 ran it with PYTHONPATH at a frozen worktree of fc6d168, whose code main holds since. The second chain,
 # RUNS="u100 u100_s1 u100_s2", twice the navigation updates (about 17 min a run).
 source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"
 base
