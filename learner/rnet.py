@@ -168,9 +168,9 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
     for epoch in range(start_epoch, cfg.epochs):
         net.train()
         tot, hits, n = 0.0, np.zeros(2), np.zeros(2)
-        for _ in range(steps):
+        for step in range(steps):
             _check_stop(should_stop, epoch)
-            _set_lr(opt, rnet_lr(cfg, epoch * steps + _, cfg.epochs * steps))
+            _set_lr(opt, rnet_lr(cfg, epoch * steps + step, cfg.epochs * steps))
             walk, t, idx = group_batch(lens, groups, cfg.group_size, cfg.k, rng, cfg.walks_per_batch)
             lab_all = pair_labels(walk, t, cfg.k, cfg.gamma)
             i, j = np.nonzero(lab_all >= 0)  # f only on the labelled pairs
@@ -191,7 +191,7 @@ def train_rnet_groups(net: ReachabilityNet, walks: list[np.ndarray], cfg, rng: n
             tot += float(loss.detach())
             if progress is not None:
                 progress.update(len(idx))
-                progress.set_postfix(epoch=epoch + 1, loss=f"{tot / (_ + 1):.3f}",
+                progress.set_postfix(epoch=epoch + 1, loss=f"{tot / (step + 1):.3f}",
                                      acc=f"{np.mean(hits / np.maximum(n, 1)):.3f}")
         stats = {"epoch": epoch + 1, "loss": tot / steps, "train_accuracy": float(np.mean(hits / np.maximum(n, 1))),
                  "pairs": int(n.sum()), "lr": opt.param_groups[0]["lr"]}
