@@ -57,9 +57,17 @@ class _Goal:
     key: torch.Tensor | None = None
     """R's memory-side key of the goal view, for the sparse reward R(x_t, x*) > tau."""
     images: list = field(default_factory=list)
-    """Every goal view of this episode, in order (sent with the episode's last chunk)."""
+    """Every view the policy was shown as its goal this episode, in order (sent with the episode's last chunk): each
+    goal's view, and under policy.waypoint_ahead each waypoint's view when it changes."""
     feats: list = field(default_factory=list)
-    """g of each goal view, in the same order (for policies that see g)."""
+    """g of each of those views, in the same order (for policies that see g)."""
+    anchor: int | None = None
+    """The SMB entry waypoints lead to (policy.waypoint_ahead): the goal's node (ours), or the entry R localises
+    the goal view at (eval-set goals); None without waypoints."""
+    shown: int | None = None
+    """The SMB entry whose view the policy is shown as the waypoint; None while it is shown the goal's own view."""
+    view_id: int = -1
+    """Where the current goal's own view is in `images`."""
     dense: DenseNavTracker = field(default_factory=DenseNavTracker)
     last_length: float = math.inf
     """l_{t-1}: the memory-graph distance to the goal a step earlier (ours)."""
@@ -289,6 +297,7 @@ class ActorCore:
                 for i, s in enumerate(self.slots):
                     if s.goal.index is None:
                         self._set_goal(i)
+                    self._show_waypoint(i)
             goals, goal_feats = self._goals() if nav_phase else (None, None)
             # g(x_t) goes on the wire only for a navigation policy that sees it (policy.see_g) or attends to its
             # recent views (policy.recent_views)
@@ -379,6 +388,9 @@ class ActorCore:
             goal.index, goal.node, s.truth.goal_state, goal.key = j, j, s.truth.mem_states[j], memory.keys[j]
         goal.images.append(view.copy())
         goal.feats.append(feat.clone())
+        goal.view_id, goal.shown, goal.anchor = len(goal.images) - 1, None, None
+        if self.cfg.policy.waypoint_ahead:
+            goal.anchor = goal.node if goal.node is not None else memory.localise(feat)
         s.truth.goal_arrived = False
         s.truth.progress.start(s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state))
         goal.dense.reset()
@@ -386,6 +398,25 @@ class ActorCore:
             goal.last_length = memory.graph.shortest_path_length(memory.prev_closest, goal.node)
             goal.dense(goal.last_length)
         s.stats["goals_set"] += 1
+
+    def _show_waypoint(self, i: int):
+        """policy.waypoint_ahead = k: env i's policy is shown the view of the entry k memory-graph edges along the
+        shortest path from its localisation to the goal's entry, or the goal's own view when that entry is nearer or
+        out of the graph's reach. A change of view appends it to the views the policy was shown (goal_id follows)."""
+        k, goal, memory = self.cfg.policy.waypoint_ahead, self.slots[i].goal, self.agent.memories[i]
+        if not k or goal.anchor is None:
+            return
+        node = memory.waypoint(goal.anchor, k)
+        shown = None if node is None or node == goal.anchor else node
+        if shown == goal.shown:
+            return
+        goal.shown = shown
+        if shown is None:  # back to the goal's own view (the first view shown for this goal)
+            view, feat = goal.images[goal.view_id], goal.feats[goal.view_id]
+        else:
+            view, feat = memory.obs[shown], memory.feats[shown]
+        goal.images.append(view.copy())
+        goal.feats.append(feat.clone())
 
     def _house_eval_set(self, s: _EnvSlot):
         if self._eval_set is None:

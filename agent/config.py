@@ -139,6 +139,13 @@ class PolicyConfig:
     The SMB policy only (a feed-forward navigator has no attention); the exploration policy is unchanged.
     Measured at 16 under Ours-dense on house 2, three seeds: 11.8 SPL against the preset's 14.9, within the errors
     (docs/results/nav_dev_h2/, session 17)."""
+    waypoint_ahead: int = 0
+    """With k > 0, the navigation policy is shown, in place of the goal's view, the view of the SMB entry k
+    memory-graph edges along the shortest path from its localisation p_t to the goal's entry (the goal's own view
+    when it is nearer, or when the graph has no path), as SPTM's waypoints: a goal a few metres ahead instead of one
+    anywhere in the house. In training the goal's entry is the one it was drawn from (ours) or the one R localises it
+    at (goals from the eval set); at evaluation, the one R localises the goal view at. The rewards still measure the
+    goal itself. 0 is the paper (the goal's view); a deviation for presets that choose it."""
 
 
 @dataclass
@@ -349,6 +356,8 @@ class Config:
             errs.append(f"rnet.walks_per_batch must be at least 1, got {r.walks_per_batch}")
         if not 2 <= r.group_size <= 2 * r.k + 1 or r.group_size > r.batch:
             errs.append(f"rnet.group_size must be in [2, min(2k+1, batch)], got {r.group_size}")
+        if self.policy.waypoint_ahead < 0:
+            errs.append(f"policy.waypoint_ahead must be >= 0 (0: the goal's own view), got {self.policy.waypoint_ahead}")
         if not 0 <= self.policy.recent_views <= self.policy.max_age:
             errs.append(f"policy.recent_views must be in 0..policy.max_age ({self.policy.max_age}), got "
                         f"{self.policy.recent_views}")

@@ -94,6 +94,22 @@ class MemoryGraph:
         """l_t: the length of the shortest directed path from src to goal (inf when there is none)."""
         return float(self.distances_to(goal)[src])
 
+    def next_on_path(self, src: int | None, goal: int, ahead: int = 1) -> int | None:
+        """The node `ahead` edges along a shortest directed path from src to goal (the goal itself when it is
+        nearer; the lowest-numbered node where paths tie), or None when there is no path (or no src). src == goal
+        gives the goal."""
+        if src is None:
+            return None
+        dist = self.distances_to(goal)
+        if not np.isfinite(dist[src]):
+            return None
+        node = src
+        for _ in range(ahead):
+            if node == goal:
+                break
+            node = min(u for u in self.out[node] if dist[u] == dist[node] - 1)
+        return node
+
 
 class SceneMemory:
     """The SMB of one episode, with its graph. Its tensors live on `rnet`'s device; `rnet` is used in eval mode,
@@ -124,6 +140,16 @@ class SceneMemory:
             return torch.zeros(0, device=self.feats.device)
         q = self.rnet.query_key(g_x[None])  # [1, H]
         return torch.sigmoid(self.rnet.logits_from_keys(q, self.keys[: self.size]))  # [J]
+
+    @torch.no_grad()
+    def localise(self, g_x: torch.Tensor) -> int | None:
+        """The entry R finds most reachable from the view with feature g_x (argmax_m R(x, m)); None while empty."""
+        return int(self.reach_probs(g_x).argmax()) if self.size else None
+
+    def waypoint(self, goal: int, ahead: int) -> int | None:
+        """The entry `ahead` memory-graph edges along the shortest path from the agent's localisation p_t to entry
+        `goal` (the goal itself when nearer); None when the graph has no such path."""
+        return self.graph.next_on_path(self.prev_closest, goal, ahead)
 
     @torch.no_grad()
     def goal_candidates(self, g_x: torch.Tensor, tau: float, within: float | None = None) -> np.ndarray:

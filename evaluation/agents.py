@@ -46,7 +46,7 @@ class PolicyAgent:
         for m in models.values():
             m.eval()
         self.step = AgentStep(models, cfg, 1)
-        self._goal = None  # (goal view, its g) of the current goal
+        self._goal = None  # (goal view, its g, the SMB entry R localises it at) of the current goal
         self.gen = torch.Generator().manual_seed(seed)
 
     @staticmethod
@@ -69,6 +69,7 @@ class PolicyAgent:
 
     def reset(self):
         self.step.reset(0)
+        self._goal = None  # its SMB entry was of the memory just cleared
 
     @torch.no_grad()
     def act(self, obs, t, goal_view=None) -> int:
@@ -77,11 +78,17 @@ class PolicyAgent:
             goal_view = None
         goals = goal_feats = None
         if goal_view is not None:
-            goals = [goal_view]
-            if getattr(self.models["navigate"], "g_dim", 0):
-                if self._goal is None or self._goal[0] is not goal_view:  # g(x*) once per goal
-                    self._goal = (goal_view, self.step.embed(goals))
-                goal_feats = self._goal[1]
+            if self._goal is None or self._goal[0] is not goal_view:  # g(x*) and its entry once per goal
+                g = self.step.embed([goal_view])
+                self._goal = (goal_view, g, self.memory.localise(g[0]))
+            goals, goal_feats = [goal_view], self._goal[1]
+            ahead, anchor = self.cfg.policy.waypoint_ahead, self._goal[2]
+            if ahead and anchor is not None:  # policy.waypoint_ahead: heading for a waypoint of the memory graph
+                node = self.memory.waypoint(anchor, ahead)
+                if node is not None and node != anchor:
+                    goals, goal_feats = [self.memory.obs[node]], self.memory.feats[node][None]
+            if not getattr(self.models["navigate"], "g_dim", 0):
+                goal_feats = None
         logits, _ = self.step.policy("navigate" if goal_view is not None else "explore", [obs], [t], goals,
                                      goal_feats)
         if self.greedy:

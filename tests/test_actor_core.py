@@ -350,3 +350,63 @@ def test_recent_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path):
         logp_blind = torch.distributions.Categorical(logits=policy_forward(pol, blind)[0]).log_prob(batch["actions"])
     assert torch.allclose(logp[0], batch["logp"][0], atol=1e-5)
     assert not torch.allclose(logp_blind[0], batch["logp"][0], atol=1e-4)
+
+
+def test_waypoints_show_the_next_entry_of_the_path_then_the_goal():
+    """policy.waypoint_ahead=1 on the chain 0 -> 1 -> 2 -> 3 -> 4, goal entry 4, localised at 0: the policy is
+    shown entry 1's view (appended to the views shown, so goal_id follows); localised at 3 it is one edge from the
+    goal and is shown the goal's own view again; at 2, entry 3. Without waypoints the goal's view stays."""
+    for ahead in (0, 1):
+        cfg = preset("tiny")
+        cfg.policy.waypoint_ahead = ahead
+        core = _chain_memory_actor(cfg)
+        memory, goal = core.agent.memories[0], core.slots[0].goal
+        for j in range(5):
+            memory.obs[j] = j  # each entry's view told apart by its value
+        core.rng = type("Pick4", (), {"choice": lambda self, options: 4})()
+        core._set_goal(0)
+        shown = []
+        for here in (0, 0, 3, 2):
+            memory.prev_closest = here
+            core._show_waypoint(0)
+            shown.append(int(core._goals()[0][0].flat[0]))
+        assert shown == ([4, 4, 4, 4] if ahead == 0 else [1, 1, 4, 3])
+        assert len(goal.images) == len(goal.feats) == (1 if ahead == 0 else 4)
+        assert goal.anchor == (4 if ahead else None)
+
+
+def test_waypoint_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path):
+    """policy.waypoint_ahead: over a whole navigation episode, the actor's log-probabilities (each step's shown
+    view) equal the learner's recomputation from the wire's goal_images and goal_id, so PPO's ratio starts at 1.
+    An untrained R makes no loops in the graph, so the waypoints are scripted: a new entry every 5 steps."""
+    from selfnav.learner.core import LearnerCore
+    from selfnav.learner.ppo import policy_forward
+    cfg = preset("tiny")
+    cfg.policy.waypoint_ahead = 1
+    cfg.memory.tau = 0.9  # a fuller SMB, so that waypoints differ from goals
+    core = ActorCore(cfg, 1, "r", "a0", seed=0)
+    core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
+    torch.manual_seed(0)
+    models = build_models(cfg)
+    for name in ("rnet", "explore", "navigate"):
+        core.apply(_weights(models, name))
+    memory, calls = core.agent.memories[0], []
+    memory.waypoint = lambda goal, ahead: calls.append(goal) or (len(calls) // 5) % memory.size
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks += core.collect()
+    assert calls
+    learner = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    learner.stage, learner.versions["navigate"] = "navigate", 0
+    for name in ("rnet", "navigate"):
+        learner.models[name].load_state_dict(models[name].state_dict())
+    for c in chunks:
+        learner.handle(decode(encode(c)), "selfnav/r/traj/a0")
+    (ep,) = learner.episodes
+    shown = len(ep["goal_images"])
+    assert shown > chunks[-1].meta["episode_stats"]["goals_set"]  # some waypoint views were shown
+    batch, _ = learner.make_batch([ep], version=0)
+    pol = learner.models["navigate"].eval()
+    with torch.no_grad():
+        logp = torch.distributions.Categorical(logits=policy_forward(pol, batch)[0]).log_prob(batch["actions"])
+    assert torch.allclose(logp[0], batch["logp"][0], atol=1e-5)

@@ -30,6 +30,10 @@ def test_invalid_config_lists_every_problem():
     with pytest.raises(ValueError, match=r"policy.recent_views must be in 0..policy.max_age \(40\), got -1"):
         Config.from_dict(d)
     d = preset("tiny").to_dict()
+    d["policy"]["waypoint_ahead"] = -2
+    with pytest.raises(ValueError, match=r"policy.waypoint_ahead must be >= 0 .*got -2"):
+        Config.from_dict(d)
+    d = preset("tiny").to_dict()
     d["ppo"]["bogus"] = 1
     with pytest.raises(ValueError, match="unknown field"):
         Config.from_dict(d)

@@ -292,3 +292,35 @@ def test_a_greedy_agent_takes_the_most_likely_action_whatever_its_seed():
     agent.step.policy = lambda *a, **k: seen.append(policy(*a, **k)) or seen[-1]
     got = [agent.act(v, t, goal) for t, v in enumerate(views[:5])]
     assert got == [int(logits[0].argmax()) for logits, _ in seen]
+
+
+def test_a_waypoint_agent_is_shown_the_next_entry_towards_its_goal():
+    """policy.waypoint_ahead: the evaluation agent localises the goal view in its SMB (here, at entry 3) and is
+    shown the view k edges along the memory graph's path from where it stands (chain 0 -> 1 -> 2 -> 3): from 0,
+    entry 1 (k = 1) or 2 (k = 2); from 2, the goal's own view; without waypoints, always the goal's view."""
+    import numpy as np
+
+    make, views, goal = _untrained_agents()
+    for ahead, expect in ((0, ["goal", "goal"]), (1, [1, "goal"]), (2, [2, "goal"])):
+        agent = make(seed=0)
+        agent.cfg = type(agent.cfg).from_dict(agent.cfg.to_dict())
+        agent.cfg.policy.waypoint_ahead = ahead
+        agent.reset()
+        for t, v in enumerate(views[:4]):  # four entries, then the graph is scripted
+            agent.act(v, t)
+        memory = agent.memory
+        memory.size = 4
+        memory.obs[:4] = views[10:14]
+        memory.graph.out = [{1}, {2}, {3}, set()]
+        memory.graph.version += 1
+        memory.localise = lambda g: 3
+        agent.step.observe = lambda *a, **k: None  # the localisation below stays as scripted
+        seen = []
+        policy = agent.step.policy
+        agent.step.policy = lambda name, obs, t, goals, feats: seen.append(goals[0]) or policy(name, obs, t, goals,
+                                                                                               feats)
+        for here in (0, 2):
+            memory.prev_closest = here
+            agent.act(views[20], 20, goal)
+        got = ["goal" if g is goal else [k for k in range(4) if np.array_equal(g, views[10 + k])][0] for g in seen]
+        assert got == expect

@@ -133,3 +133,34 @@ def test_goal_candidates_are_far_entries_nearest_first_on_the_graph():
     one = _mem()
     _feed(one, [0.0])
     assert list(one.goal_candidates(torch.tensor([0.0]), 0.5)) == [0]
+
+
+def test_next_on_path_walks_the_shortest_path_towards_the_goal():
+    """A chain 0 - 1 - 2 - 3 - 4 both ways plus a one-way shortcut 0 -> 3, and a node 5 with no edges: from 0 the
+    goal 3 is one edge away (the shortcut), from 4 back to 0 the path is 3, 2, 1, 0 (the shortcut is one-way); from
+    1, paths to 3 through 0 and through 2 tie and the lowest-numbered node is taken; ahead past the goal stops at it;
+    no path, or no localisation, gives None."""
+    g = MemoryGraph()
+    for _ in range(6):
+        g.add_node()
+    for a, b in [(0, 1), (1, 2), (2, 3), (3, 4)]:
+        g.add_edge(a, b)
+        g.add_edge(b, a)
+    g.add_edge(0, 3)
+    assert g.next_on_path(0, 3) == 3
+    assert g.next_on_path(0, 4) == 3 and g.next_on_path(0, 4, ahead=2) == 4
+    assert g.next_on_path(4, 0) == 3 and g.next_on_path(4, 0, ahead=3) == 1
+    assert g.next_on_path(4, 0, ahead=9) == 0 and g.next_on_path(3, 3) == 3
+    assert g.next_on_path(1, 3) == 0 and g.next_on_path(2, 0) == 1
+    assert g.next_on_path(5, 3) is None and g.next_on_path(3, 5) is None and g.next_on_path(None, 3) is None
+
+
+def test_waypoint_and_localise_read_the_smb():
+    """The line memory of the test above (entries 0-4 at 0, 1.6, 3.2, 4.8, 6.4, localised at 4): the waypoint one
+    edge towards entry 0 is entry 3, two edges entry 2; a view at 1.5 localises at entry 1; an empty SMB at nothing."""
+    mem = _mem()
+    _feed(mem, [0.0, 1.6, 3.2, 4.8, 6.4, 4.8, 3.2, 1.6, 0.0, 1.6, 3.2, 4.8, 6.4])
+    assert mem.prev_closest == 4
+    assert mem.waypoint(0, 1) == 3 and mem.waypoint(0, 2) == 2 and mem.waypoint(4, 1) == 4
+    assert mem.localise(torch.tensor([1.5])) == 1
+    assert _mem().localise(torch.tensor([1.5])) is None
