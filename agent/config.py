@@ -145,7 +145,9 @@ class PolicyConfig:
     when it is nearer, or when the graph has no path), as SPTM's waypoints: a goal a few metres ahead instead of one
     anywhere in the house. In training the goal's entry is the one it was drawn from (ours) or the one R localises it
     at (goals from the eval set); at evaluation, the one R localises the goal view at. The rewards still measure the
-    goal itself. 0 is the paper (the goal's view); a deviation for presets that choose it."""
+    goal itself. 0 is the paper (the goal's view); a deviation for presets that choose it. Measured at 1 under
+    Ours-dense on house 2, three seeds: 12.9 ± 0.6 SPL against the preset's 12.9 ± 1.5; at evaluation R localised
+    the goal view more than 5 m from the goal for 40-50% of the goals (docs/results/nav_dev_h2/, session 30)."""
 
 
 @dataclass
