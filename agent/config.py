@@ -458,13 +458,13 @@ def preset(name: str) -> Config:
         return Config(
             preset="cpu",
             env=EnvConfig(width=64, height=64, n_rooms=5),
-            # 9 epochs: R's accuracy on fresh walks 0.808 (3) -> 0.863 (6) on house 2, 0.872 (6) -> 0.887 (9) on
+            # 12 epochs: R's accuracy on fresh walks 0.808 (3) -> 0.863 (6) on house 2, 0.872 (6) -> 0.887 (9) on
             # house 3, where twice the walks or augmentation at 6 epochs' SGD steps scored lower
-            # (docs/results/rnet_dev_h2/); 12 epochs gained +0.5 points on house 3 and on fresh house 11, within the
-            # sampling error, and were not taken (docs/results/rnet_check_h11/). The rate decays along half a cosine
-            # (since session 29): the same +0.5 points as 12 epochs on house 3 (0.885 -> 0.890) and on house 11 (0.865
-            # -> 0.870), same walks, at 9 epochs' cost; from 0.1 instead of 0.05, 0.892 and 0.870 (rnet_dev_h2/)
-            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=9, lr=0.05,
+            # (docs/results/rnet_dev_h2/). The rate decays along half a cosine (since session 29): +0.5 points on house
+            # 3 (0.885 -> 0.890) and on house 11 (0.865 -> 0.870) at 9 epochs, same walks; from 0.1 instead of 0.05,
+            # 0.892 and 0.870. 12 epochs with the decay (since session 30): 0.896 (97.6% of the label ceiling) and
+            # 0.875 (96.2%), +0.5-0.6 over 9 on both houses, for 3.5 more minutes of SGD (rnet_dev_h2/)
+            rnet=RNetConfig(g_width=0.25, f_hidden=128, n_walks=24, walk_len=5000, epochs=12, lr=0.05,
                             lr_schedule="cosine", sampler="groups", batch=256),
             memory=MemoryConfig(capacity=400),
             policy=PolicyConfig(max_age=300),
