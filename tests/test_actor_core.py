@@ -315,24 +315,24 @@ def test_respawn_after_an_arrival_starts_the_next_trial_at_the_entrance():
     assert core.agent.memories[0].size >= seen["memory"]  # the SMB was kept
 
 
-def test_recent_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path):
-    """policy.recent_views: the actor's log-probabilities (its last views, step by step) equal the learner's
-    recomputation on the assembled episode (the episode's own views, batched), so PPO's ratio starts at 1; without
-    the recent views the learner would score other probabilities."""
-    from selfnav.learner.core import LearnerCore
-    from selfnav.learner.ppo import policy_forward
-    cfg = preset("tiny")
-    cfg.policy.recent_views = 4
+def _navigating_actor(cfg):
+    """An actor in the navigation stage holding one untrained set of weights (torch seed 0): (actor, models)."""
     core = ActorCore(cfg, 1, "r", "a0", seed=0)
     core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
     torch.manual_seed(0)
     models = build_models(cfg)
     for name in ("rnet", "explore", "navigate"):
         core.apply(_weights(models, name))
+    return core, models
+
+
+def _episode_through_the_learner(cfg, core, models, tmp_path):
+    """One whole episode of the actor, through the codec to a learner holding the same weights: (the chunks, the
+    learner, its batch of that episode)."""
+    from selfnav.learner.core import LearnerCore
     chunks = []
     while not chunks or not chunks[-1].meta["last"]:
         chunks += core.collect()
-    assert all("feat" in c.arrays for c in chunks if len(c.arrays["actions"]))
     learner = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
     learner.stage, learner.versions["navigate"] = "navigate", 0
     for name in ("rnet", "navigate"):
@@ -340,7 +340,19 @@ def test_recent_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path):
     for c in chunks:
         learner.handle(decode(encode(c)), "selfnav/r/traj/a0")
     (ep,) = learner.episodes
-    batch, _ = learner.make_batch([ep], version=0)
+    return chunks, learner, learner.make_batch([ep], version=0)[0]
+
+
+def test_recent_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path):
+    """policy.recent_views: the actor's log-probabilities (its last views, step by step) equal the learner's
+    recomputation on the assembled episode (the episode's own views, batched), so PPO's ratio starts at 1; without
+    the recent views the learner would score other probabilities."""
+    from selfnav.learner.ppo import policy_forward
+    cfg = preset("tiny")
+    cfg.policy.recent_views = 4
+    core, models = _navigating_actor(cfg)
+    chunks, learner, batch = _episode_through_the_learner(cfg, core, models, tmp_path)
+    assert all("feat" in c.arrays for c in chunks if len(c.arrays["actions"]))
     assert (batch["recent_step"][0] == batch["t"][0]).all()
     pol = learner.models["navigate"].eval()
     with torch.no_grad():
@@ -379,33 +391,17 @@ def test_waypoint_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path
     """policy.waypoint_ahead: over a whole navigation episode, the actor's log-probabilities (each step's shown
     view) equal the learner's recomputation from the wire's goal_images and goal_id, so PPO's ratio starts at 1.
     An untrained R makes no loops in the graph, so the waypoints are scripted: a new entry every 5 steps."""
-    from selfnav.learner.core import LearnerCore
     from selfnav.learner.ppo import policy_forward
     cfg = preset("tiny")
     cfg.policy.waypoint_ahead = 1
     cfg.memory.tau = 0.9  # a fuller SMB, so that waypoints differ from goals
-    core = ActorCore(cfg, 1, "r", "a0", seed=0)
-    core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
-    torch.manual_seed(0)
-    models = build_models(cfg)
-    for name in ("rnet", "explore", "navigate"):
-        core.apply(_weights(models, name))
+    core, models = _navigating_actor(cfg)
     memory, calls = core.agent.memories[0], []
     memory.waypoint = lambda goal, ahead: calls.append(goal) or (len(calls) // 5) % memory.size
-    chunks = []
-    while not chunks or not chunks[-1].meta["last"]:
-        chunks += core.collect()
+    chunks, learner, batch = _episode_through_the_learner(cfg, core, models, tmp_path)
     assert calls
-    learner = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
-    learner.stage, learner.versions["navigate"] = "navigate", 0
-    for name in ("rnet", "navigate"):
-        learner.models[name].load_state_dict(models[name].state_dict())
-    for c in chunks:
-        learner.handle(decode(encode(c)), "selfnav/r/traj/a0")
-    (ep,) = learner.episodes
-    shown = len(ep["goal_images"])
+    shown = len(learner.episodes[0]["goal_images"])
     assert shown > chunks[-1].meta["episode_stats"]["goals_set"]  # some waypoint views were shown
-    batch, _ = learner.make_batch([ep], version=0)
     pol = learner.models["navigate"].eval()
     with torch.no_grad():
         logp = torch.distributions.Categorical(logits=policy_forward(pol, batch)[0]).log_prob(batch["actions"])
