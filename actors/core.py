@@ -406,8 +406,7 @@ class ActorCore:
         k, goal, memory = self.cfg.policy.waypoint_ahead, self.slots[i].goal, self.agent.memories[i]
         if not k or goal.anchor is None:
             return
-        node = memory.waypoint(goal.anchor, k)
-        shown = None if node is None or node == goal.anchor else node
+        shown = memory.stand_in(goal.anchor, k)
         if shown == goal.shown:
             return
         goal.shown = shown

@@ -151,6 +151,13 @@ class SceneMemory:
         `goal` (the goal itself when nearer); None when the graph has no such path."""
         return self.graph.next_on_path(self.prev_closest, goal, ahead)
 
+    def stand_in(self, goal: int, ahead: int) -> int | None:
+        """The entry whose view a policy heading for entry `goal` through waypoints is shown instead of the goal's
+        (policy.waypoint_ahead): the waypoint when it is another entry; None when the goal's own view is shown (the
+        goal is nearer than `ahead` edges, or the graph has no path to it)."""
+        node = self.waypoint(goal, ahead)
+        return None if node == goal else node
+
     @torch.no_grad()
     def goal_candidates(self, g_x: torch.Tensor, tau: float, within: float | None = None) -> np.ndarray:
         """The entries a navigation goal is drawn from (uniformly), standing at the view with feature g_x: those it

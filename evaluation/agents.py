@@ -78,17 +78,15 @@ class PolicyAgent:
             goal_view = None
         goals = goal_feats = None
         if goal_view is not None:
-            if self._goal is None or self._goal[0] is not goal_view:  # g(x*) and its entry once per goal
+            sees_g, ahead = getattr(self.models["navigate"], "g_dim", 0), self.cfg.policy.waypoint_ahead
+            if (sees_g or ahead) and (self._goal is None or self._goal[0] is not goal_view):  # once per goal
                 g = self.step.embed([goal_view])
-                self._goal = (goal_view, g, self.memory.localise(g[0]))
-            goals, goal_feats = [goal_view], self._goal[1]
-            ahead, anchor = self.cfg.policy.waypoint_ahead, self._goal[2]
-            if ahead and anchor is not None:  # policy.waypoint_ahead: heading for a waypoint of the memory graph
-                node = self.memory.waypoint(anchor, ahead)
-                if node is not None and node != anchor:
-                    goals, goal_feats = [self.memory.obs[node]], self.memory.feats[node][None]
-            if not getattr(self.models["navigate"], "g_dim", 0):
-                goal_feats = None
+                self._goal = (goal_view, g, self.memory.localise(g[0]) if ahead else None)
+            goals, goal_feats = [goal_view], self._goal[1] if sees_g else None
+            node = None if not ahead or self._goal[2] is None else self.memory.stand_in(self._goal[2], ahead)
+            if node is not None:  # policy.waypoint_ahead: heading for a waypoint of the memory graph
+                goals = [self.memory.obs[node]]
+                goal_feats = self.memory.feats[node][None] if sees_g else None
         logits, _ = self.step.policy("navigate" if goal_view is not None else "explore", [obs], [t], goals,
                                      goal_feats)
         if self.greedy:
