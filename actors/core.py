@@ -26,7 +26,7 @@ from selfnav.agent.rewards import (DenseNavTracker, OracleProgress, curiosity_re
                                    oracle_coverage_reward, oracle_goal_reward, sparse_nav_reward)
 from selfnav.agent.step import AgentStep
 from selfnav.protocol.codec import Message
-from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
+from selfnav.protocol.schema import NO_PATH, REWARD_INDEX, REWARD_SOURCES
 from selfnav.sim.env import make_env
 from selfnav.sim.evalset import make_eval_set
 from selfnav.sim.geometry import Coverage, HouseGeometry
@@ -71,6 +71,9 @@ class _Goal:
     dense: DenseNavTracker = field(default_factory=DenseNavTracker)
     last_length: float = math.inf
     """l_{t-1}: the memory-graph distance to the goal a step earlier (ours)."""
+    distance: float = math.inf
+    """The distance from the current view to the goal that the auxiliary loss learns (ppo.distance_coef): l_t for
+    ours, the true geodesic distance for eval-set goals."""
 
 
 @dataclass
@@ -92,7 +95,7 @@ class _Truth:
 class _Outbox:
     """The chunk being filled, one list per wire array (`protocol.schema.TRAJ_ARRAYS`)."""
 
-    FIELDS = ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id", "pose", "feat")
+    FIELDS = ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id", "pose", "feat", "goal_dist")
 
     def __init__(self):
         self.rows = {k: [] for k in self.FIELDS}
@@ -117,6 +120,8 @@ class _Outbox:
         }
         if T and all(f is not None for f in b["feat"]):
             out["feat"] = np.stack(b["feat"]).astype(np.float32)
+        if T and all(d is not None for d in b["goal_dist"]):
+            out["goal_dist"] = np.asarray(b["goal_dist"], np.float32)
         return out
 
 
@@ -303,6 +308,7 @@ class ActorCore:
             # recent views (policy.recent_views)
             send_feat = nav_phase and needs_view_features(self.models["navigate"])
             feats = [self.agent.g[i].cpu().numpy().copy() if send_feat else None for i in range(len(self.slots))]
+            send_distance = nav_phase and cfg.ppo.distance_coef > 0  # the auxiliary loss's target goes on the wire
             logits, values = self.agent.policy("navigate" if nav_phase else "explore",
                                                [s.obs for s in self.slots], [s.t for s in self.slots], goals,
                                                goal_feats)
@@ -318,6 +324,9 @@ class ActorCore:
                 s.truth.path.append((state.x, state.y))
             memory_steps = self._observe(everyone)
             for i, s in enumerate(self.slots):
+                distance = None  # x_t's, before the step's rewards move it on; -1 on the wire: no path
+                if send_distance:
+                    distance = s.goal.distance if math.isfinite(s.goal.distance) else NO_PATH
                 rewards, reached = self._rewards(i, memory_steps[i], nav_phase)
                 if nav_phase or self.stage == "explore":
                     k = s.taken
@@ -325,7 +334,7 @@ class ActorCore:
                     s.out.append(obs=k.obs, actions=k.action, logp=k.logp, values=k.value, rewards=rewards,
                                  dones=reached, t=k.t,
                                  goal_id=len(s.goal.images) - 1 if nav_phase else -1, pose=np.asarray(s.info["pose"]),
-                                 feat=k.feat)
+                                 feat=k.feat, goal_dist=distance)
                 if reached:
                     s.goal.index = None  # the next step sets a new goal
                     if cfg.stages.nav_respawn:  # the next trial starts from the entrance
@@ -392,10 +401,12 @@ class ActorCore:
         if self.cfg.policy.waypoint_ahead:
             goal.anchor = goal.node if goal.node is not None else memory.localise(feat)
         s.truth.goal_arrived = False
-        s.truth.progress.start(s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state))
+        true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
+        s.truth.progress.start(true_d)
         goal.dense.reset()
+        goal.distance = true_d
         if goal.node is not None:
-            goal.last_length = memory.graph.shortest_path_length(memory.prev_closest, goal.node)
+            goal.last_length = goal.distance = memory.graph.shortest_path_length(memory.prev_closest, goal.node)
             goal.dense(goal.last_length)
         s.stats["goals_set"] += 1
 
@@ -438,11 +449,12 @@ class ActorCore:
             tau_reach = m.tau if m.tau_reach is None else m.tau_reach
             graph_rule = m.reach_graph_edges if s.goal.node is not None else None
             r[src["sparse_nav"]] = sparse_nav_reward(p_goal, tau_reach, m.beta_nav, s.goal.last_length, graph_rule)
+            true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
+            s.goal.distance = true_d
             if s.goal.node is not None:
                 length = self.agent.memories[i].graph.shortest_path_length(ms.closest, s.goal.node)
                 r[src["dense_nav"]] = m.beta_dense * s.goal.dense(length)
-                s.goal.last_length = length
-            true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
+                s.goal.last_length = s.goal.distance = length
             r[src["oracle_goal"]] = oracle_goal_reward(true_d)
             r[src["oracle_progress"]] = s.truth.progress(true_d)
             if true_d < ARRIVAL_M and not s.truth.goal_arrived:

@@ -205,6 +205,14 @@ class PPOConfig:
     is meant to keep what the explorer does well while PPO learns the goal (`learner.ppo.reference_kl`). Measured at
     0.1 with `stages.nav_init=explore` on house 2 over three seeds (docs/results/nav_dev_h2/, session 27): -0.6 ±
     1.5 SPL against the preset, below the explorer's own goal-blind score; not in any preset."""
+    distance_coef: float = 0.0
+    """Weight of an auxiliary loss on the navigation policy (not in the paper; 0: off): a head on the policy's last
+    features predicts each step's distance to its goal, log(1 + min(d, 20)) by a Huber loss (`learner.ppo.
+    distance_loss`), a dense signal every step for the weights that compare the view, the goal and the memory, as
+    auxiliary depth and loop-closure losses were for Mirowski et al. (2017). d is what each method's reward already
+    measures: for ours, the memory-graph distance from the localisation p_t to the goal's entry (edges; self-
+    supervised, as eq. 7's l_t), steps where the graph has no path left out; for goals of the eval set (the supervised
+    baseline), the true geodesic distance (metres). The actors send it as goal_dist."""
     adv_norm: str = "batch"
     """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
     batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a
@@ -386,6 +394,8 @@ class Config:
         if not pp.hindsight_coef >= 0 or pp.hindsight_horizon < 1:
             errs.append(f"ppo.hindsight_coef must be at least 0 and ppo.hindsight_horizon at least 1, got "
                         f"{pp.hindsight_coef}, {pp.hindsight_horizon}")
+        if not pp.distance_coef >= 0:
+            errs.append(f"ppo.distance_coef must be at least 0, got {pp.distance_coef}")
         if not pp.explorer_kl_coef >= 0:
             errs.append(f"ppo.explorer_kl_coef must be at least 0, got {pp.explorer_kl_coef}")
         if pp.adv_norm not in ("batch", "running"):

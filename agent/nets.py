@@ -228,7 +228,7 @@ class SMBPolicy(nn.Module):
 
     def __init__(self, cnn: PolicyCNN, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float,
                  max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0, recent_views: int = 0,
-                 goal_compare: bool = False):
+                 goal_compare: bool = False, distance_head: bool = False):
         super().__init__()
         self.cnn, self.goal, self.g_dim, self.recent_views = cnn, goal, g_dim, recent_views
         self.goal_compare = goal_compare and goal
@@ -236,20 +236,22 @@ class SMBPolicy(nn.Module):
         self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age, recent_views)
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
+        self.dist = nn.Linear(d_model, 1) if distance_head else None
+        """The auxiliary distance-to-goal head (ppo.distance_coef), beside the value head; None without it."""
 
     def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None, goal_id=None, recent=None,
-                recent_step=None):
+                recent_step=None, *, with_distance: bool = False):
         """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3];
         with g_dim, feat [E, T, g_dim] = g(x_t) and goal_feat [E, T, g_dim] = g(x*). With goal_id [E, T], goal and
         goal_feat hold each episode's G goals instead ([E, G, ...]; see policy_input). With recent_views, recent
         [E, K, Dm] and recent_step [E, K] are the recent views' g and steps (MemoryTransformer.forward). Returns
-        logits [E, T, A] and value [E, T]."""
+        logits [E, T, A] and value [E, T]; with_distance, also the distance head's prediction [E, T]."""
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
                          goal_feat if self.g_dim else None, goal_id, self.goal_compare)
         c = self.c_in(c).view(E, T, -1)
         h = self.att(c, mem, mem_step, t, recent, recent_step)
-        return self.pi(h), self.v(h).squeeze(-1)
+        return _heads(self, h, with_distance)
 
 
 class FeedForwardPolicy(nn.Module):
@@ -257,21 +259,32 @@ class FeedForwardPolicy(nn.Module):
     [CNN(x_t), CNN(x*)] (goal=True: the supervised navigation baseline)."""
 
     def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3, g_dim: int = 0,
-                 goal_compare: bool = False):
+                 goal_compare: bool = False, distance_head: bool = False):
         super().__init__()
         self.cnn, self.goal, self.g_dim = cnn, goal, g_dim
         self.goal_compare = goal_compare and goal
         self.body = nn.Sequential(nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare), d_model), nn.ReLU())
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
+        self.dist = nn.Linear(d_model, 1) if distance_head else None
 
     def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None, goal_id=None,
-                recent=None, recent_step=None):
+                recent=None, recent_step=None, *, with_distance: bool = False):
         E, T = obs.shape[:2]
         c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
                          goal_feat if self.g_dim else None, goal_id, self.goal_compare)
         h = self.body(c).view(E, T, -1)
-        return self.pi(h), self.v(h).squeeze(-1)
+        return _heads(self, h, with_distance)
+
+
+def _heads(policy: nn.Module, h: torch.Tensor, with_distance: bool):
+    """(logits, value) of a policy's last features h [E, T, d]; with_distance, its distance head's output too."""
+    out = (policy.pi(h), policy.v(h).squeeze(-1))
+    if not with_distance:
+        return out
+    if policy.dist is None:
+        raise ValueError("this policy has no distance head: it is made with one when ppo.distance_coef > 0")
+    return (*out, policy.dist(h).squeeze(-1))
 
 
 def _copy_input_layer(nav: nn.Linear, explore: nn.Linear) -> None:
@@ -317,11 +330,12 @@ def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     pc, ec = cfg.policy, cfg.env
     cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides)
     g_dim = mem_dim if pc.see_g and kind.startswith("navigate") else 0  # the SMB holds g features: g's size
+    distance = cfg.ppo.distance_coef > 0 and kind.startswith("navigate")
     if kind in ("explore", "navigate"):
         return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate",
                          g_dim=g_dim, recent_views=pc.recent_views if kind == "navigate" else 0,
-                         goal_compare=pc.goal_compare)
+                         goal_compare=pc.goal_compare, distance_head=distance)
     if kind in ("explore_nomem", "navigate_ff"):
         return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff", g_dim=g_dim,
-                                 goal_compare=pc.goal_compare)
+                                 goal_compare=pc.goal_compare, distance_head=distance)
     raise ValueError(f"unknown policy kind {kind!r}")

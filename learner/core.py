@@ -22,7 +22,7 @@ from selfnav.agent.nets import needs_view_features, warm_start_navigation
 from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
 from selfnav.learner.rnet import TrainingStopped, fit_rnet
 from selfnav.protocol.codec import Message, weights_checksum
-from selfnav.protocol.schema import REWARD_INDEX, REWARD_SOURCES
+from selfnav.protocol.schema import NO_PATH, REWARD_INDEX, REWARD_SOURCES
 from selfnav.storage.atomic import atomic_save, remove_stale_tmp, trim_jsonl
 
 
@@ -118,6 +118,10 @@ class LearnerCore:
         if m["stage"] == "navigate" and needs_view_features(self.models["navigate"]) and a["actions"].size and \
                 "feat" not in a:
             return "missing_feat", "no feat (g of each view): this run's navigation policy sees g or its recent views"
+        if m["stage"] == "navigate" and self.cfg.ppo.distance_coef > 0 and a["actions"].size and "goal_dist" not in a:
+            return "missing_goal_dist", "no goal_dist (each step's distance to its goal): this run has ppo.distance_coef"
+        if "goal_dist" in a and a["goal_dist"].size and not ((a["goal_dist"] >= 0) | (a["goal_dist"] == NO_PATH)).all():
+            return "out_of_bounds", f"goal_dist below 0 (a distance, {NO_PATH:g} where there is no path)"
         D = self.models["rnet"].feat_dim
         for name in ("mem", "feat", "goal_feats"):
             if name in a and a[name].shape[1] != D:
@@ -191,8 +195,9 @@ class LearnerCore:
         last = chunks[-1]
         ep = {k: cat(k) for k in ("obs", "actions", "logp", "values", "rewards", "dones", "t", "goal_id")}
         stepped = [c for c in chunks if len(c.arrays["actions"])]
-        if stepped and all("feat" in c.arrays for c in stepped):  # g(x_t) for a policy that sees g
-            ep["feat"] = np.concatenate([np.asarray(c.arrays["feat"]) for c in stepped])
+        for name in ("feat", "goal_dist"):  # g(x_t) for a policy that sees g; the auxiliary distance's target
+            if stepped and all(name in c.arrays for c in stepped):
+                ep[name] = np.concatenate([np.asarray(c.arrays[name]) for c in stepped])
         ep["version"] = np.concatenate([np.full(len(c.arrays["actions"]), c.meta["policy_version"]) for c in chunks])
         ep["mem"] = np.array(last.arrays.get("mem", np.zeros((0, self.models["rnet"].feat_dim), np.float32)))
         ep["mem_step"] = np.array(last.arrays.get("mem_step", np.zeros(0, np.int64)))
@@ -378,6 +383,8 @@ class LearnerCore:
             b["feat"] = torch.zeros(E, T, e0["feat"].shape[1])
         if recent and nav:
             b["recent_step"] = torch.full((E, T), -1, dtype=torch.long)
+        if nav and all("goal_dist" in e for e in eps):  # padding: no path, left out of the loss
+            b["goal_dist"] = torch.full((E, T), float(NO_PATH))
         if nav:
             G = max(len(e["goal_images"]) for e in eps)
             b["goal_images"] = torch.zeros((E, G, *e0["goal_images"].shape[1:]), dtype=torch.uint8)
@@ -405,6 +412,8 @@ class LearnerCore:
                 b["mem_step"][i, :j] = torch.from_numpy(e["mem_step"])
             if feats:
                 b["feat"][i, :n] = torch.from_numpy(e["feat"])
+            if "goal_dist" in b:
+                b["goal_dist"][i, :n] = torch.from_numpy(e["goal_dist"])
             if "recent_step" in b:
                 b["recent_step"][i, :n] = b["t"][i, :n]
             if nav:

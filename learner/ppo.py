@@ -9,6 +9,7 @@ Batch layout (one stage's PPO batch, E episodes of T steps, episodes padded to t
     goal_images [E, G, H, W, 3] uint8, goal_id [E, T] int64              (navigation policies)
     feat [E, T, D], goal_feats [E, G, D] float: g(x_t) and g(x*)          (policies that see g or recent views)
     recent_step [E, T] int64: t, -1 on padding         (policy.recent_views: feat holds the views' g)
+    goal_dist [E, T] float: each step's distance to its goal, -1 where unknown    (ppo.distance_coef)
 """
 
 from __future__ import annotations
@@ -77,13 +78,35 @@ def _select(batch: dict, idx: torch.Tensor) -> dict:
     return {k: v[idx] for k, v in batch.items() if isinstance(v, torch.Tensor) and v.dim() > 0}
 
 
-def policy_forward(policy: nn.Module, mb: dict):
-    """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes. A navigation batch's goals go in as
-    the episodes' G goal views with each step's goal_id: the policy CNN runs once per goal. With recent_step, the
-    episode's own views (feat) are the recent views each step attends to (policy.recent_views)."""
+def policy_forward(policy: nn.Module, mb: dict, with_distance: bool = False):
+    """Logits [E, T, A] and values [E, T] for a minibatch of whole episodes (and with_distance, the distance head's
+    prediction [E, T]). A navigation batch's goals go in as the episodes' G goal views with each step's goal_id: the
+    policy CNN runs once per goal. With recent_step, the episode's own views (feat) are the recent views each step
+    attends to (policy.recent_views)."""
     recent = mb.get("feat") if "recent_step" in mb else None
     return policy(mb["obs"], mb.get("t"), mb.get("mem"), mb.get("mem_step"), mb.get("goal_images"), mb.get("feat"),
-                  mb.get("goal_feats"), mb.get("goal_id"), recent, mb.get("recent_step"))
+                  mb.get("goal_feats"), mb.get("goal_id"), recent, mb.get("recent_step"), with_distance=with_distance)
+
+
+DISTANCE_CAP = 20.0
+"""Distances beyond this (edges or metres) are learnt as this: far is far."""
+
+
+def distance_target(dist: torch.Tensor) -> torch.Tensor:
+    """What the distance head learns for a distance d: log(1 + min(d, DISTANCE_CAP)), so that a step's error counts
+    relative to the distance (1 edge off at 2 weighs more than at 15)."""
+    return torch.log1p(dist.clamp(max=DISTANCE_CAP))
+
+
+def distance_loss(pred: torch.Tensor, dist: torch.Tensor, valid: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The auxiliary distance loss (ppo.distance_coef): Huber(pred, distance_target(d)) averaged over the valid
+    steps with a known d (d >= 0; the wire's -1 or inf: no path). Returns (loss, the share of valid steps with a
+    known d)."""
+    known = valid & torch.isfinite(dist) & (dist >= 0)
+    w = known.to(pred.dtype)
+    target = distance_target(torch.where(known, dist, torch.zeros_like(dist)))
+    err = nn.functional.smooth_l1_loss(pred, target, reduction="none")
+    return (err * w).sum() / w.sum().clamp(min=1.0), w.sum() / valid.sum().clamp(min=1)
 
 
 def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor, std: float | None = None) -> torch.Tensor:
@@ -187,7 +210,8 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     """cfg.epochs passes over the batch, each split into cfg.minibatches sets of whole episodes; advantages scaled
     as cfg.adv_norm says (`moments`: the stage's running moments, for 'running'). With a reference policy (the
     explorer, for the navigation stage) and cfg.explorer_kl_coef > 0, KL(policy || reference) on the same steps is
-    added to the loss at that weight. Returns the losses' means over the optimiser steps, the gradient norm before
+    added to the loss at that weight; with cfg.distance_coef > 0 and the batch's goal_dist, the distance loss
+    (`distance_loss`) at that one. Returns the losses' means over the optimiser steps, the gradient norm before
     clipping (mean) and the share of steps it was clipped."""
     with torch.no_grad():
         last_value = batch.get("last_value", torch.zeros_like(batch["rewards"][:, 0]))
@@ -199,6 +223,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
     if hindsight:
         data["hind_u"], data["hind_mask"] = hindsight_goals(batch["dones"], batch["valid"], cfg.hindsight_horizon,
                                                             generator)
+    distance = cfg.distance_coef > 0 and "goal_dist" in batch  # navigation batches of a policy with the head
     anchored = reference is not None and cfg.explorer_kl_coef > 0
     if anchored:
         with torch.no_grad():
@@ -213,7 +238,7 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
         perm = torch.randperm(E, generator=generator)
         for chunk in torch.chunk(perm, min(cfg.minibatches, E)):
             mb = _select(data, chunk.to(batch["actions"].device))
-            logits, value = policy_forward(policy, mb)
+            logits, value, *pred = policy_forward(policy, mb, with_distance=distance)
             dist = torch.distributions.Categorical(logits=logits)
             loss = ppo_loss(dist.log_prob(mb["actions"]), mb["logp"], mb["adv"], value, mb["ret"], dist.entropy(),
                             mb["valid"], cfg.clip, cfg.value_coef, cfg.entropy_coef)
@@ -225,6 +250,11 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
                 total = total + cfg.hindsight_coef * h_loss
                 stats["hindsight"].append(float(h_loss.detach()))
                 stats["hindsight_acc"].append(float(h_acc))
+            if distance:
+                d_loss, d_known = distance_loss(pred[0], mb["goal_dist"], mb["valid"])
+                total = total + cfg.distance_coef * d_loss
+                stats["distance"].append(float(d_loss.detach()))
+                stats["distance_known"].append(float(d_known))
             if anchored:
                 kl_ref = reference_kl(logits, mb["ref_logits"], mb["valid"])
                 total = total + cfg.explorer_kl_coef * kl_ref

@@ -15,6 +15,9 @@ for the supervised baselines."""
 REWARD_INDEX = {name: i for i, name in enumerate(REWARD_SOURCES)}
 """The column of each source in a trajectory's `rewards` [T, S]."""
 
+NO_PATH = -1.0
+"""A `goal_dist` where the memory graph has no path to the goal."""
+
 # name -> (dtype, shape, required)
 TRAJ_ARRAYS = {
     "obs": ("uint8", ("T", "H", "W", 3), True),
@@ -27,6 +30,9 @@ TRAJ_ARRAYS = {
     "goal_id": ("int64", ("T",), False),
     "pose": ("float64", ("T", 4), True),  # ground truth x, y, z, yaw: metrics and dashboards only
     "feat": ("float32", ("T", "D"), False),  # g(x_t), for policies that see g (policy.see_g)
+    # the distance from x_t to its goal, the auxiliary loss's target (ppo.distance_coef): memory-graph edges (ours)
+    # or true metres (eval-set goals); -1 where the graph has no path (arrays hold finite values only)
+    "goal_dist": ("float32", ("T",), False),
     # on the last chunk of an episode only:
     "mem": ("float32", ("J", "D"), False),
     "mem_step": ("int64", ("J",), False),

@@ -1,5 +1,7 @@
 """The actor core on its own: stage gating, chunk contents, reward timing, memory carried once per episode."""
 
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -406,3 +408,45 @@ def test_waypoint_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path
     with torch.no_grad():
         logp = torch.distributions.Categorical(logits=policy_forward(pol, batch)[0]).log_prob(batch["actions"])
     assert torch.allclose(logp[0], batch["logp"][0], atol=1e-5)
+
+
+@pytest.mark.parametrize("goals", ["memory", "evalset"])
+def test_goal_distances_on_the_wire_are_those_of_the_views_acted_on(goals, tmp_path, monkeypatch):
+    """ppo.distance_coef: each navigation step's goal_dist, through the codec to the learner's batch, is the distance
+    from the view the policy acted on (x_t, before its action) to the goal it was heading for: ours, the memory-graph
+    distance from x_t's localisation to the goal's entry (-1 where there is no path); eval-set goals, the true
+    geodesic distance. Measured here beside the env, just before each of its steps; without the coefficient no
+    goal_dist is sent. An untrained R's graph has no loops, so its distances are scripted: they change every step
+    (a goal_dist taken after the step's reward would be the next step's), with no path every seventh."""
+    from selfnav.agent.memory import MemoryGraph
+
+    cfg = preset("tiny")
+    cfg.ppo.distance_coef = 1.0
+    cfg.stages.nav_goals = goals
+    core, models = _navigating_actor(cfg)
+    monkeypatch.setattr(MemoryGraph, "shortest_path_length",
+                        lambda self, a, b: math.inf if core.slots[0].t % 7 == 6 else float(core.slots[0].t % 5))
+    s, memory = core.slots[0], core.agent.memories[0]
+    env_step, seen = s.env.step, []
+
+    def step(action):  # the distance of the view about to be left, as each method's reward measures it
+        if core.slots[0].t >= cfg.stages.nav_explore_steps:
+            if goals == "memory":
+                seen.append(memory.graph.shortest_path_length(memory.prev_closest, s.goal.node))
+            else:
+                seen.append(s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state))
+        return env_step(action)
+
+    s.env.step = step
+    chunks, learner, batch = _episode_through_the_learner(cfg, core, models, tmp_path)
+    n = int(batch["valid"][0].sum())
+    assert n == len(seen) == cfg.stages.nav_steps
+    expect = torch.tensor([d if np.isfinite(d) else -1.0 for d in seen], dtype=torch.float32)  # -1: no path
+    assert torch.equal(batch["goal_dist"][0, :n], expect)
+    assert np.isfinite(seen).any() and len(set(seen)) > 3  # distances that tell steps apart
+    cfg.ppo.distance_coef = 0.0
+    core, models = _navigating_actor(cfg)
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks += core.collect()
+    assert not any("goal_dist" in c.arrays for c in chunks)

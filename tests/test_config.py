@@ -106,6 +106,10 @@ def test_the_navigation_stage_takes_its_own_lr_clip_epochs_and_gamma_where_set(t
     with pytest.raises(ValueError, match="ppo.explorer_kl_coef must be at least 0, got -1"):
         Config.from_dict(d)
     d = cfg.to_dict()
+    d["ppo"]["distance_coef"] = -0.1
+    with pytest.raises(ValueError, match="ppo.distance_coef must be at least 0, got -0.1"):
+        Config.from_dict(d)
+    d = cfg.to_dict()
     d["memory"]["dense_rule"] = "signed"
     with pytest.raises(ValueError, match="memory.dense_rule must be one of minima, progress, got 'signed'"):
         Config.from_dict(d)

@@ -142,3 +142,27 @@ def test_a_navigation_chunk_without_the_views_g_is_rejected_where_the_policy_nee
     del a["feat"]
     paper = LearnerCore(preset("tiny"), "r", str(tmp_path / "paper"), log=lambda s: None)  # needs no feat
     assert paper.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None
+
+
+def test_a_navigation_chunk_without_sound_goal_distances_is_rejected_where_the_loss_needs_them(tmp_path):
+    """ppo.distance_coef: a navigation chunk without goal_dist, or with a negative one, is rejected by name; -1 (no
+    path in the memory graph) is a sound one."""
+    from selfnav.learner.core import LearnerCore
+
+    cfg = preset("tiny")
+    cfg.ppo.distance_coef = 1.0
+    core = LearnerCore(cfg, "r", str(tmp_path), log=lambda s: None)
+    m, a = _traj(cfg, core.models["rnet"].feat_dim, actor="a0")
+    m["stage"] = "navigate"
+    a = {k: np.asarray(v) for k, v in a.items()}
+    kind, detail = core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0")
+    assert kind == "missing_goal_dist" and "distance_coef" in detail
+    for bad in (-0.5, -2.0):
+        a["goal_dist"] = np.array([2.0, bad, -1.0], np.float32)
+        kind, detail = core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0")
+        assert kind == "out_of_bounds" and "goal_dist" in detail
+    a["goal_dist"] = np.array([2.0, 0.0, -1.0], np.float32)
+    assert core.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None
+    del a["goal_dist"]
+    paper = LearnerCore(preset("tiny"), "r", str(tmp_path / "paper"), log=lambda s: None)  # needs none
+    assert paper.reject_reason(Message("traj", m, a), "selfnav/r/traj/a0") is None

@@ -5,9 +5,9 @@ import torch
 
 from selfnav.agent.config import preset
 from selfnav.agent.nets import make_policy
-from selfnav.learner.ppo import (RunningMoments, _explained_variance, gae, hindsight_goals, hindsight_loss,
-                                 make_optimizer, normalise_advantages, policy_forward, ppo_loss, ppo_update,
-                                 reference_kl, scale_advantages)
+from selfnav.learner.ppo import (RunningMoments, _explained_variance, distance_loss, distance_target, gae,
+                                 hindsight_goals, hindsight_loss, make_optimizer, normalise_advantages, policy_forward,
+                                 ppo_loss, ppo_update, reference_kl, scale_advantages)
 
 
 def _slow_gae(r, v, d, last, gamma, lam):
@@ -571,3 +571,46 @@ def test_explorer_kl_holds_the_navigator_near_the_explorer():
         with torch.no_grad():
             kls[coef] = float(reference_kl(policy_forward(nav, b)[0], policy_forward(explorer, b)[0], b["valid"]))
     assert kls[0.0] > 0.01 and kls[3.0] < 0.5 * kls[0.0], kls
+
+
+def test_distance_loss_hand_worked_and_masked():
+    """Huber against log(1 + min(d, 20)) over the valid steps with a known d: targets 0 and 1 for d = 0 and e - 1,
+    errors 0.5 (0.5 * 0.5^2 = 0.125) and 2 (2 - 0.5 = 1.5); the steps with no path (-1, inf) and the invalid step
+    count not."""
+    pred = torch.tensor([[0.5, 3.0, 9.0, 9.0, 9.0]])
+    dist = torch.tensor([[0.0, math.e - 1, -1.0, math.inf, 30.0]])
+    valid = torch.tensor([[True, True, True, True, False]])
+    loss, known = distance_loss(pred, dist, valid)
+    assert float(loss) == pytest.approx((0.125 + 1.5) / 2)
+    assert float(known) == pytest.approx(2 / 4)
+    assert float(distance_target(torch.tensor(30.0))) == pytest.approx(math.log(21.0))  # far is far
+
+
+@pytest.mark.parametrize("kind", ["navigate", "navigate_ff"])
+def test_distance_head_learns_the_goal_distance_and_is_off_at_zero(kind):
+    """With ppo.distance_coef > 0 the navigation policy's distance head learns a distance its input tells (here the
+    view's brightness, unrelated to the reward); at 0 the policy has no head and the update reports no such loss."""
+    cfg = preset("tiny")
+    cfg.policy.dropout = 0.0
+    cfg.ppo.epochs, cfg.ppo.minibatches, cfg.ppo.lr, cfg.ppo.warmup_steps = 4, 2, 3e-3, 1
+    b = _goal_shows_the_action_batch(cfg)
+    level = torch.randint(0, 6, b["obs"].shape[:2], generator=torch.Generator().manual_seed(3))
+    b["obs"] = (level * 40)[..., None, None, None].expand_as(b["obs"]).to(torch.uint8)
+    b["goal_dist"] = level.float() * 2  # 0..10 edges, told by the view's brightness
+    b["goal_dist"][:, 5] = -1.0  # no path: left out
+    torch.manual_seed(0)
+    off = make_policy(kind, cfg, mem_dim=8)
+    assert off.dist is None
+    assert "losses/distance" not in ppo_update(off, *make_optimizer(off.parameters(), cfg.ppo), b, cfg.ppo)
+    cfg.ppo.distance_coef = 1.0
+    pol = make_policy(kind, cfg, mem_dim=8)
+    opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
+    losses = []
+    for _ in range(15):
+        stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
+        losses.append(stats["losses/distance"])
+    assert stats["losses/distance_known"] == pytest.approx(23 / 24)
+    with torch.no_grad():
+        pred = policy_forward(pol.eval(), b, with_distance=True)[2]
+    err = (pred - distance_target(b["goal_dist"]))[:, [t for t in range(24) if t != 5]].abs()
+    assert losses[-1] < 0.1 * losses[0] and float(err.mean()) < 0.2, (losses[0], losses[-1], float(err.mean()))
