@@ -98,15 +98,24 @@ def distance_target(dist: torch.Tensor) -> torch.Tensor:
     return torch.log1p(dist.clamp(max=DISTANCE_CAP))
 
 
-def distance_loss(pred: torch.Tensor, dist: torch.Tensor, valid: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+class DistanceLoss(NamedTuple):
+    loss: torch.Tensor
+    known: torch.Tensor
+    """The share of valid steps with a known distance."""
+    explained: float
+    """1 - Var(target - pred) / Var(target) over those steps: 0 for a head that predicts the mean, nan with fewer
+    than 2 of them or one distance only."""
+
+
+def distance_loss(pred: torch.Tensor, dist: torch.Tensor, valid: torch.Tensor) -> DistanceLoss:
     """The auxiliary distance loss (ppo.distance_coef): Huber(pred, distance_target(d)) averaged over the valid
-    steps with a known d (d >= 0; the wire's -1 or inf: no path). Returns (loss, the share of valid steps with a
-    known d)."""
+    steps with a known d (d >= 0; the wire's -1 or inf: no path)."""
     known = valid & torch.isfinite(dist) & (dist >= 0)
     w = known.to(pred.dtype)
     target = distance_target(torch.where(known, dist, torch.zeros_like(dist)))
     err = nn.functional.smooth_l1_loss(pred, target, reduction="none")
-    return (err * w).sum() / w.sum().clamp(min=1.0), w.sum() / valid.sum().clamp(min=1)
+    return DistanceLoss((err * w).sum() / w.sum().clamp(min=1.0), w.sum() / valid.sum().clamp(min=1),
+                        _explained_variance(pred.detach(), target, known))
 
 
 def normalise_advantages(adv: torch.Tensor, valid: torch.Tensor, std: float | None = None) -> torch.Tensor:
@@ -251,10 +260,11 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
                 stats["hindsight"].append(float(h_loss.detach()))
                 stats["hindsight_acc"].append(float(h_acc))
             if distance:
-                d_loss, d_known = distance_loss(pred[0], mb["goal_dist"], mb["valid"])
-                total = total + cfg.distance_coef * d_loss
-                stats["distance"].append(float(d_loss.detach()))
-                stats["distance_known"].append(float(d_known))
+                d = distance_loss(pred[0], mb["goal_dist"], mb["valid"])
+                total = total + cfg.distance_coef * d.loss
+                stats["distance"].append(float(d.loss.detach()))
+                stats["distance_known"].append(float(d.known))
+                stats["distance_explained"].append(d.explained)
             if anchored:
                 kl_ref = reference_kl(logits, mb["ref_logits"], mb["valid"])
                 total = total + cfg.explorer_kl_coef * kl_ref
@@ -265,6 +275,9 @@ def ppo_update(policy: nn.Module, opt, sched, batch: dict, cfg, generator: torch
             opt.step()
             sched.step()
     out = {f"losses/{k}": sum(v) / len(v) for k, v in stats.items()}  # total: PPO's own, without the extra terms
+    if "distance_explained" in stats:  # over the minibatches that had two distances or more
+        told = [x for x in stats["distance_explained"] if not math.isnan(x)]
+        out["losses/distance_explained"] = sum(told) / len(told) if told else math.nan
     out["losses/grad_norm"] = sum(norms) / len(norms)  # before clipping: above max_grad_norm, the clip acted
     out["losses/grad_clipped"] = sum(n > cfg.max_grad_norm for n in norms) / len(norms)
     out["losses/explained_variance"] = _explained_variance(batch["values"], ret, batch["valid"])

@@ -580,9 +580,11 @@ def test_distance_loss_hand_worked_and_masked():
     pred = torch.tensor([[0.5, 3.0, 9.0, 9.0, 9.0]])
     dist = torch.tensor([[0.0, math.e - 1, -1.0, math.inf, 30.0]])
     valid = torch.tensor([[True, True, True, True, False]])
-    loss, known = distance_loss(pred, dist, valid)
+    loss, known, explained = distance_loss(pred, dist, valid)
     assert float(loss) == pytest.approx((0.125 + 1.5) / 2)
     assert float(known) == pytest.approx(2 / 4)
+    # targets 0, 1 against 0.5, 3: errors -0.5, -2, Var 1.125 against the targets' 0.5
+    assert explained == pytest.approx(1 - 1.125 / 0.5)
     assert float(distance_target(torch.tensor(30.0))) == pytest.approx(math.log(21.0))  # far is far
 
 
@@ -610,6 +612,7 @@ def test_distance_head_learns_the_goal_distance_and_is_off_at_zero(kind):
         stats = ppo_update(pol, opt, sched, b, cfg.ppo, torch.Generator().manual_seed(0))
         losses.append(stats["losses/distance"])
     assert stats["losses/distance_known"] == pytest.approx(23 / 24)
+    assert stats["losses/distance_explained"] > 0.9
     with torch.no_grad():
         pred = policy_forward(pol.eval(), b, with_distance=True)[2]
     err = (pred - distance_target(b["goal_dist"]))[:, [t for t in range(24) if t != 5]].abs()
