@@ -213,9 +213,9 @@ class PPOConfig:
     measures: for ours, the memory-graph distance from the localisation p_t to the goal's entry (edges; self-
     supervised, as eq. 7's l_t), steps where the graph has no path left out; for goals of the eval set (the supervised
     baseline), the true geodesic distance (metres). The actors send it as goal_dist. Measured at 1 under Ours-dense
-    on house 2, three seeds (docs/results/nav_dev_h2/, session 31): 12.6 ± 0.3 SPL (-0.3 ± 1.5) against the preset's 12.9 ± 1.5, more
-    true arrivals in training; at evaluation the head explained no more of the graph distance's spread than its mean
-    does. Off in every preset."""
+    on house 2, three seeds (docs/results/nav_dev_h2/, session 31): 12.6 ± 0.3 SPL (-0.3 ± 1.5) against the
+    preset's 12.9 ± 1.5, more true arrivals in training; at evaluation the head explained no more of the graph
+    distance's spread than its mean does. Off in every preset."""
     adv_norm: str = "batch"
     """batch: advantages z-scored within each batch (PPO's usual way; the paper does not say). running: centred per
     batch, divided by the spread of all the stage's advantages so far, so that a batch with no reward in it makes a

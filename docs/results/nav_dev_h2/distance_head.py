@@ -5,7 +5,8 @@ Runs the evaluation protocol on the first N_GOALS goals of EVAL_SET with RUN's a
 reads the navigation policy's distance head on the inputs it acted on. Its prediction is compared with what it was
 trained on, the memory-graph distance l from x_t's localisation to the goal's (here the entry R localises the goal
 view at, as at evaluation), both as log(1 + min(l, 20)), and with the true geodesic distance to the goal, which the
-agent never sees. Prints JSON: the share of the target's spread the head explains, and the rank correlations."""
+agent never sees. Prints JSON: the share of the target's spread the head explains, and the rank correlations
+(Spearman, ties at their mean rank)."""
 
 import json
 import sys
@@ -14,19 +15,9 @@ import numpy as np
 import torch
 
 from selfnav.agent.memory import memory_batch
-from selfnav.evaluation.agents import PolicyAgent, run_house
-from selfnav.evaluation.episodes import navigation_eval
-from selfnav.evaluation.run_eval import agent_cfg, eval_env
+from selfnav.evaluation.graph_fidelity import spearman  # ties at their mean rank
 from selfnav.learner.ppo import distance_target
-from selfnav.sim.evalset import EvalSet
-
-
-def ranks(x):
-    return np.argsort(np.argsort(x, kind="stable"), kind="stable").astype(float)
-
-
-def spearman(a, b):
-    return float(np.corrcoef(ranks(np.asarray(a)), ranks(np.asarray(b)))[0, 1])
+from waypoints import run_probe  # this folder's: the protocol with a probe around the run's agent
 
 
 class Probe:
@@ -60,12 +51,7 @@ class Probe:
 
 
 def main(run, eval_set, n):
-    agent = PolicyAgent.from_run(run)
-    cfg = agent_cfg(run)
-    env = eval_env(run_house(run), cfg)
-    es = EvalSet.load(eval_set).head(int(n))
-    probe = Probe(agent, env, es)
-    res = navigation_eval(env, probe, es, cfg.stages.nav_explore_steps, cfg.stages.nav_steps)
+    probe, res = run_probe(run, eval_set, n, Probe)
     pred, graph, true = map(np.array, (probe.pred, probe.graph, probe.true))
     known = np.isfinite(graph)
     target = distance_target(torch.from_numpy(graph[known])).numpy()

@@ -54,13 +54,19 @@ class Probe:
         return action
 
 
-def main(run, eval_set, n):
+def run_probe(run, eval_set, n, make_probe):
+    """The evaluation protocol on the first n goals of eval_set with RUN's agent wrapped by make_probe(agent, env,
+    eval set): (the probe, the protocol's result)."""
     agent = PolicyAgent.from_run(run)
     cfg = agent_cfg(run)
     env = eval_env(run_house(run), cfg)
     es = EvalSet.load(eval_set).head(int(n))
-    probe = Probe(agent, env, es)
-    res = navigation_eval(env, probe, es, cfg.stages.nav_explore_steps, cfg.stages.nav_steps)
+    probe = make_probe(agent, env, es)
+    return probe, navigation_eval(env, probe, es, cfg.stages.nav_explore_steps, cfg.stages.nav_steps)
+
+
+def main(run, eval_set, n):
+    probe, res = run_probe(run, eval_set, n, Probe)
     a, w = np.array(probe.anchor_m), np.array(probe.waypoint_m)
     print(json.dumps({
         "run": run, "goals": len(a), "spl": res["spl"], "success": res["success"],
