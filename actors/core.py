@@ -51,9 +51,11 @@ class _Taken(NamedTuple):
 class _Goal:
     """The navigation goal the agent set itself (intrinsic: a view and R's key for it, and its memory node)."""
     index: int | None = None
-    """Which SMB entry (ours) or eval-set goal (the supervised baseline); None while no goal is set."""
+    """Which SMB entry (ours), view of the episode's walk (stages.nav_goals = walked) or eval-set goal (the
+    supervised baseline); None while no goal is set."""
     node: int | None = None
-    """Its node in the memory graph (ours only), for the dense reward."""
+    """Its node in the memory graph, for the dense reward (ours: the entry itself; a walked view: the entry R
+    localises it at)."""
     key: torch.Tensor | None = None
     """R's memory-side key of the goal view, for the sparse reward R(x_t, x*) > tau."""
     images: list = field(default_factory=list)
@@ -126,6 +128,15 @@ class _Outbox:
 
 
 @dataclass
+class _Walked:
+    """Every view of this episode, its g and where it was seen (stages.nav_goals = walked, which draws training
+    goals from them): the agent's own record of its walk, and the ground truth of each view for the metrics."""
+    obs: list = field(default_factory=list)
+    feats: list = field(default_factory=list)
+    states: list = field(default_factory=list)
+
+
+@dataclass
 class _EnvSlot:
     """One simulated env and where its episode stands."""
     env: object
@@ -139,6 +150,7 @@ class _EnvSlot:
     chunk: int = 0
     taken: _Taken | None = None
     goal: _Goal = field(default_factory=_Goal)
+    walked: _Walked = field(default_factory=_Walked)
     out: _Outbox = field(default_factory=_Outbox)
     stats: dict = field(default_factory=dict)
 
@@ -273,6 +285,7 @@ class ActorCore:
         s.truth = self._new_truth(s.env)
         s.truth.coverage.visit(s.env.unwrapped.state)
         s.goal = _Goal(dense=DenseNavTracker(self.cfg.memory.dense_rule))
+        s.walked = _Walked()
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}
         s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0, reached_true_m=0.0, reached_within_1m=0)
         s.out = _Outbox()
@@ -281,9 +294,15 @@ class ActorCore:
         """The agent step's observation of each env's latest view at its step t; where the view entered the SMB,
         ground truth notes where it was seen."""
         steps = self.agent.observe([self.slots[i].obs for i in envs], [self.slots[i].t for i in envs], envs)
+        walked = self.stage == "navigate" and self.cfg.stages.nav_goals == "walked"
         for i, ms in zip(envs, steps):
+            s = self.slots[i]
             if ms.inserted:
-                self.slots[i].truth.mem_states.append(self.slots[i].env.unwrapped.state)
+                s.truth.mem_states.append(s.env.unwrapped.state)
+            if walked:
+                s.walked.obs.append(s.obs.copy())
+                s.walked.feats.append(self.agent.g[i].clone())
+                s.walked.states.append(s.env.unwrapped.state)
         return steps
 
     @torch.no_grad()
@@ -368,7 +387,9 @@ class ActorCore:
         return values.numpy()
 
     def _set_goal(self, i: int):
-        """Ours: a random SMB entry the agent does not already stand at (R(x_t, m) < tau). The supervised baseline
+        """Ours: a random SMB entry the agent does not already stand at (R(x_t, m) < tau); with nav_goals = walked, a
+        random view of the episode's walk so far, by the same rule, heading for the entry R localises it at. The
+        supervised baseline
         (nav_goals = evalset): a random goal of the house's eval set more than 1 m (true distance) from the agent, so
         that, as for ours, a new goal is never one it already stands at (which would pay the arrival for nothing)."""
         s, memory, rnet = self.slots[i], self.agent.memories[i], self.models["rnet"]
@@ -390,6 +411,14 @@ class ActorCore:
             view = es.views[k]
             goal.index, goal.node, s.truth.goal_state = k, None, es.states[k]
             feat = self.agent.embed([view])[0]
+            goal.key = rnet.memory_key(feat[None])[0]
+        elif self.cfg.stages.nav_goals == "walked":
+            w = s.walked
+            far, nodes = memory.view_goal_candidates(self.agent.g[i], torch.stack(w.feats), self.cfg.memory.tau,
+                                                     limit)
+            k = int(self.rng.choice(far))
+            view, feat = w.obs[k], w.feats[k]
+            goal.index, goal.node, s.truth.goal_state = k, int(nodes[k]) if nodes[k] >= 0 else None, w.states[k]
             goal.key = rnet.memory_key(feat[None])[0]
         else:
             j = int(self.rng.choice(memory.goal_candidates(self.agent.g[i], self.cfg.memory.tau, limit)))

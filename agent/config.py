@@ -257,8 +257,10 @@ class StageConfig:
     oracle_progress_per_metre: float = 1.0
     """The oracle_progress reward per metre of new closest approach to the goal (the arrival pays 10)."""
     nav_goals: str = "memory"
-    """Where training goals come from: memory (ours: a random SMB entry) or evalset (the supervised baseline,
-    trained on the evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
+    """Where training goals come from: memory (ours: a random SMB entry), walked (a random view of the episode's
+    own walk so far, any step, not only those that entered the SMB: still self-supervised, its dense reward heads
+    for the entry R localises the view at; not in the paper) or evalset (the supervised baseline, trained on the
+    evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
     nav_init: str = "cnn"
     """How the navigation policy starts: cnn (with the exploration policy's CNN, the rest fresh) or explore (as the
     exploration policy: CNN, input layer, attention and action head copied, the goal's input weights zero, so before
@@ -418,8 +420,8 @@ class Config:
             errs.append(f"stages.oracle_progress_per_metre must be >= 0, got {st.oracle_progress_per_metre}")
         if st.nav_init not in ("cnn", "explore"):
             errs.append(f"stages.nav_init must be cnn or explore, got {st.nav_init!r}")
-        if st.nav_goals not in ("memory", "evalset"):
-            errs.append(f"stages.nav_goals must be memory or evalset, got {st.nav_goals!r}")
+        if st.nav_goals not in ("memory", "walked", "evalset"):
+            errs.append(f"stages.nav_goals must be memory, walked or evalset, got {st.nav_goals!r}")
         if st.explore_updates < 1 or st.navigate_updates < 0:
             errs.append("stages.explore_updates must be at least 1 and stages.navigate_updates at least 0")
         if st.eval_goals < 1 or st.coverage_episodes < 1:

@@ -170,6 +170,29 @@ class SceneMemory:
         return far if len(far) else np.arange(self.size)
 
     @torch.no_grad()
+    def view_goal_candidates(self, g_x: torch.Tensor, feats: torch.Tensor, tau: float,
+                             within: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Goals drawn from views that need not be SMB entries (stages.nav_goals = walked), standing at the view
+        with feature g_x: of the views with features `feats` [N, D], those it is not already at, R(x_t, v) < tau
+        (every view when none is far); with `within`, first those whose entry is at most that many graph edges from
+        the agent's localisation p_{t-1}, while any is. Returns the candidates' indices and, for every view, the
+        entry R localises it at (argmax_m R(v, m), the node its dense reward heads for; -1 while the SMB is
+        empty)."""
+        q = self.rnet.query_key(g_x[None])  # [1, H]
+        far = np.flatnonzero(torch.sigmoid(self.rnet.logits_from_keys(q, self.rnet.memory_key(feats))).cpu().numpy()
+                             < tau)
+        if not len(far):
+            far = np.arange(len(feats))
+        if not self.size:
+            return far, np.full(len(feats), -1, np.int64)
+        logits = self.rnet.logits_from_keys(self.rnet.query_key(feats)[:, None], self.keys[None, : self.size])
+        nodes = logits.argmax(dim=1).cpu().numpy().astype(np.int64)  # [N]
+        if within is not None and self.prev_closest is not None:
+            near = self.graph.distances_from(self.prev_closest)[nodes[far]] <= within
+            far = far[near] if near.any() else far
+        return far, nodes
+
+    @torch.no_grad()
     def step(self, g_x: torch.Tensor, obs: np.ndarray, t: int) -> MemoryStep:
         """The SMB update rule (eq. 1) and the graph update, for the view x_t with feature g_x at step t."""
         probs = self.reach_probs(g_x)

@@ -410,7 +410,7 @@ def test_waypoint_views_the_actor_acted_on_are_those_the_learner_scores(tmp_path
     assert torch.allclose(logp[0], batch["logp"][0], atol=1e-5)
 
 
-@pytest.mark.parametrize("goals", ["memory", "evalset"])
+@pytest.mark.parametrize("goals", ["memory", "walked", "evalset"])
 def test_goal_distances_on_the_wire_are_those_of_the_views_acted_on(goals, tmp_path, monkeypatch):
     """ppo.distance_coef: each navigation step's goal_dist, through the codec to the learner's batch, is the distance
     from the view the policy acted on (x_t, before its action) to the goal it was heading for: ours, the memory-graph
@@ -431,7 +431,7 @@ def test_goal_distances_on_the_wire_are_those_of_the_views_acted_on(goals, tmp_p
 
     def step(action):  # the distance of the view about to be left, as each method's reward measures it
         if core.slots[0].t >= cfg.stages.nav_explore_steps:
-            if goals == "memory":
+            if goals != "evalset":
                 seen.append(memory.graph.shortest_path_length(memory.prev_closest, s.goal.node))
             else:
                 seen.append(s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state))
@@ -450,3 +450,56 @@ def test_goal_distances_on_the_wire_are_those_of_the_views_acted_on(goals, tmp_p
     while not chunks or not chunks[-1].meta["last"]:
         chunks += core.collect()
     assert not any("goal_dist" in c.arrays for c in chunks)
+
+
+def test_walked_goals_are_views_of_the_episode_heading_for_their_localised_entries():
+    """stages.nav_goals = walked: the actor's record of its walk holds every view of the episode, x_0 on, each with
+    the state it was seen at (checked against the env, step by step); every goal set is one of those views, drawn
+    from views it does not stand at (R(x_t, v) < tau) and not from the SMB entries alone, its ground truth that
+    view's state, its R key that of the view, and its memory node the entry R localises it at (the node the dense
+    reward measures the graph distance to)."""
+    cfg = preset("tiny")
+    cfg.stages.nav_goals, cfg.memory.tau = "walked", 0.5208  # untrained R (torch seed 0) says 0.519-0.524
+    core, _ = _navigating_actor(cfg)
+    s, memory, rnet = core.slots[0], core.agent.memories[0], core.models["rnet"]
+    seen, set_goal, goals, ruled = [], core._set_goal, [], []
+    env_step, env_reset = s.env.step, s.env.reset
+
+    def reset(**kw):
+        out = env_reset(**kw)
+        seen.append((out[0].copy(), s.env.unwrapped.state))
+        return out
+
+    def step(action):
+        out = env_step(action)
+        seen.append((out[0].copy(), s.env.unwrapped.state))
+        return out
+
+    def checked_set_goal(i):
+        walked = len(s.walked.obs)
+        assert walked == s.t + 1 == len(seen)  # x_0 .. x_t, nothing else
+        for (obs, state), o, st in zip(seen, s.walked.obs, s.walked.states):
+            assert np.array_equal(obs, o) and state == st
+        with torch.no_grad():
+            p = torch.sigmoid(rnet.logits_from_keys(rnet.query_key(core.agent.g[i][None]),
+                                                    rnet.memory_key(torch.stack(s.walked.feats))))
+        set_goal(i)
+        k, goal = s.goal.index, s.goal
+        assert 0 <= k < walked
+        assert np.array_equal(goal.images[-1], s.walked.obs[k]) and s.truth.goal_state == s.walked.states[k]
+        far = p < cfg.memory.tau
+        if far.any():
+            assert far[k]
+        ruled.append(0 < int(far.sum()) < len(far))
+        assert torch.allclose(goal.key, rnet.memory_key(s.walked.feats[k][None])[0])
+        assert goal.node == memory.localise(s.walked.feats[k])
+        goals.append(k)
+
+    s.env.reset, s.env.step, core._set_goal = reset, step, checked_set_goal
+    chunks = []
+    while not chunks or not chunks[-1].meta["last"]:
+        chunks += core.collect()
+    assert len(goals) == chunks[-1].meta["episode_stats"]["goals_set"] >= 1
+    entry_steps = set(memory.steps[: memory.size].tolist())
+    assert any(ruled)  # the rule chose among views, some far and some not (tau sits inside untrained R's range)
+    assert any(k not in entry_steps for k in goals)  # views, not only SMB entries (index k is step k's view)

@@ -142,6 +142,13 @@ def test_train_goals_take_one_index_or_many_and_name_a_bad_one():
         apply_overrides(preset("cpu"), ["stages.train_goals=2"])
 
 
+def test_nav_goals_take_memory_walked_or_evalset_and_name_a_bad_one():
+    for goals in ("memory", "walked", "evalset"):
+        assert apply_overrides(preset("cpu"), [f"stages.nav_goals={goals}"]).stages.nav_goals == goals
+    with pytest.raises(ValueError, match="must be memory, walked or evalset, got 'walkd'"):
+        apply_overrides(preset("cpu"), ["stages.nav_goals=walkd"])
+
+
 @pytest.mark.parametrize("nav_init", ["cnn", "explore"])
 def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path, nav_init):
     from selfnav.learner.core import LearnerCore

@@ -135,6 +135,25 @@ def test_goal_candidates_are_far_entries_nearest_first_on_the_graph():
     assert list(one.goal_candidates(torch.tensor([0.0]), 0.5)) == [0]
 
 
+def test_view_goal_candidates_are_far_views_with_the_entries_they_localise_at():
+    """stages.nav_goals = walked: the same chain of entries at 0, 1.6, 3.2, 4.8, 6.4, the agent at 6.4 localised at
+    entry 4, and views walked at 0.3, 1.5, 3.0, 5.0, 6.2, 6.5: R localises them at entries 0, 1, 2, 3, 4, 4; the last
+    two are where the agent stands (within 1 m), so views 0-3 are the goals; within 2 edges of entry 4, views 2 and 3
+    (their entries 2 and 3); within 0 edges none is far, so all the far ones again. Standing by every view, every
+    view is a candidate; with an empty SMB no view has an entry."""
+    mem = _mem()
+    _feed(mem, [0.0, 1.6, 3.2, 4.8, 6.4, 4.8, 3.2, 1.6, 0.0, 1.6, 3.2, 4.8, 6.4])
+    views = torch.tensor([[0.3], [1.5], [3.0], [5.0], [6.2], [6.5]])
+    here = torch.tensor([6.4])
+    far, nodes = mem.view_goal_candidates(here, views, 0.5)
+    assert list(far) == [0, 1, 2, 3] and list(nodes) == [0, 1, 2, 3, 4, 4]
+    assert list(mem.view_goal_candidates(here, views, 0.5, within=2)[0]) == [2, 3]
+    assert list(mem.view_goal_candidates(here, views, 0.5, within=0)[0]) == [0, 1, 2, 3]
+    assert list(mem.view_goal_candidates(torch.tensor([6.3]), views[4:], 0.5)[0]) == [0, 1]
+    far, nodes = _mem().view_goal_candidates(here, views, 0.5)
+    assert list(far) == [0, 1, 2, 3] and list(nodes) == [-1] * 6
+
+
 def test_next_on_path_walks_the_shortest_path_towards_the_goal():
     """A chain 0 - 1 - 2 - 3 - 4 both ways plus a one-way shortcut 0 -> 3, and a node 5 with no edges: from 0 the
     goal 3 is one edge away (the shortcut), from 4 back to 0 the path is 3, 2, 1, 0 (the shortcut is one-way); from
