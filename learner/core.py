@@ -239,8 +239,16 @@ class LearnerCore:
                  f"({r.sampler} sampler)")
         net = self.models["rnet"]
         before = copy.deepcopy(net.state_dict())
+        t0 = time.perf_counter()
+
+        def epoch_done(epoch, _net, _opt, stats):  # R's SGD runs for minutes: one line per epoch shows it moving
+            elapsed = time.perf_counter() - t0
+            self.log(f"stage rnet: epoch {epoch}/{r.epochs}, loss {stats['loss']:.3f}, train accuracy "
+                     f"{stats['train_accuracy']:.3f}, {elapsed:.0f} s, about {elapsed / epoch * (r.epochs - epoch):.0f} "
+                     f"s left")
+
         try:
-            hist = fit_rnet(net, self.walks, r, self.rng, should_stop=self.should_stop)
+            hist = fit_rnet(net, self.walks, r, self.rng, should_stop=self.should_stop, on_epoch=epoch_done)
         except TrainingStopped as e:
             net.load_state_dict(before)
             net.eval()

@@ -31,10 +31,16 @@ def test_stage_one_stops_between_sgd_steps_and_leaves_r_untrained(tmp_path, samp
 
 
 def test_without_a_stop_stage_one_trains_and_the_explore_stage_begins(tmp_path):
-    core = core_with_walks(tmp_path, "groups", lambda s: None)
+    lines = []
+    core = core_with_walks(tmp_path, "groups", lines.append)
+    core.cfg.rnet.epochs = 2
     before = _weights(core)
     msgs = core.step()
     assert core.stage == "explore" and {m.type for m in msgs} == {"weights", "control"}
+    epochs = 2
+    progress = [s for s in lines if s.startswith("stage rnet: epoch ")]  # the log shows R's SGD moving, epoch by epoch
+    assert [s.split(",")[0] for s in progress] == [f"stage rnet: epoch {e}/{epochs}" for e in range(1, epochs + 1)]
+    assert progress[-1].endswith("about 0 s left")
     after = core.models["rnet"].state_dict()
     assert not all(torch.equal(before[k], after[k]) for k in before)
 
