@@ -170,10 +170,12 @@ def rnet_table(rnet: dict | None) -> dict:
 
 
 def write_report(out: str, cfg: Config, results: dict, timings: dict | None = None,
-                 graphs: dict | None = None, snapshots: dict | None = None, rnet: dict | None = None) -> dict:
+                 graphs: dict | None = None, snapshots: dict | None = None, rnet: dict | None = None,
+                 hosts: dict | None = None) -> dict:
     """results: {house: {method: eval result}}; timings: {house: {part: s}}; graphs: {house: `selfnav graph` means of
     ours}; snapshots: {house: [per seed {method: {update: {spl, success}}}]}, the learning curves' evaluations;
-    rnet: {house: [per seed `rnet_quality` figures]} (the last four optional)."""
+    rnet: {house: [per seed `rnet_quality` figures]}; hosts: {house: [`evaluation.hosts` records]}, the machines
+    that worked on it (the last five optional)."""
     houses = list(results)
     table = {}
     for metric in ("spl", "success"):
@@ -209,7 +211,7 @@ def write_report(out: str, cfg: Config, results: dict, timings: dict | None = No
               "checks": paper_checks(table, coverage, table_se, coverage_se),
               "memory_graph": graphs or {}, "timings_s": timings or {}, "per_goal": breakdown,
               "curve_goals": st.curve_goals, "nav_curves": nav_curves(out, houses, snapshots),
-              "rnet": rnet_table(rnet)}
+              "rnet": rnet_table(rnet), "hosts": hosts or {}}
     report["targets"] = scale_targets(table, coverage, table_se, coverage_se, report["rnet"], timings)
     atomic_write_text(os.path.join(out, "report.json"), json.dumps(report, indent=1))
     figs = _plots(out, report)
@@ -295,6 +297,13 @@ def _markdown(r: dict, figs: list[str]) -> str:
             for part, sec in parts.items():
                 lines.append(f"| {h} | {part} | {sec:.0f} |")
             lines.append(f"| {h} | **total** | {sum(parts.values()):.0f} |")
+    if any(r.get("hosts", {}).values()):
+        lines += ["", "## Hosts (each start of work on a house; g: R's encoder, forward and backward, one thread)", "",
+                  "| house | started | CPU | cores | torch | g frames/s |", "|---|---|---|---|---|---|"]
+        for h, rows in r["hosts"].items():
+            for row in rows:
+                lines.append(f"| {h} | {row['started']} | {row['cpu']} | {row['cores']} | {row['torch_cpu']} | "
+                             f"{row['g_frames_per_s']:.0f} |")
     lines += [""] + [f"![{f}]({f})" for f in figs] + [""]
     return "\n".join(lines)
 

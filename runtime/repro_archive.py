@@ -4,11 +4,11 @@ One house and seed of every method takes over an hour on 2 cores, so a reproduct
 across sessions or machines whose run folders (checkpoints, recordings) do not survive. Once a house and seed is
 evaluated in full, the files its report needs are copied to the archive in the run folder's own layout:
 
-    house_<h>/evalset.npz, evalset_curve.npz, timings.json
+    house_<h>/evalset.npz, evalset_curve.npz, timings.json, hosts.json
     house_<h>/[seed_<s>/]<method>/eval.json, curve.json, config.json, rnet_eval.json, graph.json (those it has)
     house_<h>/[seed_<s>/]<method>/metrics.jsonl   only the columns the report plots (see METRIC_COLUMNS)
 
-Before a house is run, what the archive has and the run folder lacks is copied back (timings merged), and a seed
+Before a house is run, what the archive has and the run folder lacks is copied back (timings and hosts merged), and a seed
 evaluated in full is then reused without its checkpoints. The archive is itself a folder that `reproduce
 --report-only --out ARCHIVE` writes the report of. It is small enough to commit (692 KB for the first seed of a
 house, eval sets included).
@@ -21,6 +21,7 @@ import json
 import os
 import shutil
 
+from selfnav.evaluation.hosts import HOSTS, load_hosts, merge_hosts
 from selfnav.storage.atomic import atomic_write_text
 
 HOUSE_FILES = ("evalset.npz", "evalset_curve.npz")
@@ -54,6 +55,12 @@ def _merge_timings(archive: str, run: str, dst: str) -> None:
     atomic_write_text(dst, json.dumps(merged, indent=1))
 
 
+def _merge_host_files(archive: str, run: str, dst: str) -> None:
+    """Write to dst the records of both hosts files, each once."""
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    atomic_write_text(dst, json.dumps(merge_hosts(load_hosts(archive), load_hosts(run)), indent=1))
+
+
 def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[str]:
     """Copy one finished house and seed's small results (and the house's eval sets and timings) from the run folder
     to the archive; the archive's paths written."""
@@ -68,6 +75,10 @@ def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[s
     if os.path.exists(os.path.join(house_folder, TIMINGS)):
         dst = os.path.join(archive_house, TIMINGS)
         _merge_timings(dst, os.path.join(house_folder, TIMINGS), dst)
+        written.append(dst)
+    if os.path.exists(os.path.join(house_folder, HOSTS)):
+        dst = os.path.join(archive_house, HOSTS)
+        _merge_host_files(dst, os.path.join(house_folder, HOSTS), dst)
         written.append(dst)
     rel = os.path.relpath(seed_folder, house_folder)
     for method in sorted(os.listdir(seed_folder)):
@@ -101,6 +112,9 @@ def restore_house(archive_house: str, house_folder: str) -> list[str]:
             dst = os.path.join(house_folder, os.path.relpath(src, archive_house))
             if name == TIMINGS and root == archive_house:
                 _merge_timings(src, dst, dst)
+                continue
+            if name == HOSTS and root == archive_house:
+                _merge_host_files(src, dst, dst)
                 continue
             if os.path.exists(dst):
                 if name in HOUSE_FILES and not filecmp.cmp(src, dst, shallow=False):

@@ -38,6 +38,7 @@ from selfnav.agent.config import Config, apply_overrides, preset as make_preset
 from selfnav.evaluation.graph_fidelity import graph_report
 from selfnav.evaluation.report import merge_seeds, write_report
 from selfnav.evaluation.sptm import train_sptm_job
+from selfnav.evaluation.hosts import HOSTS, add_host, describe_host, load_hosts
 from selfnav.evaluation.timing import PartTimer
 from selfnav.learner.rnet_job import eval_job
 from selfnav.runtime.repro_archive import restore_house, save_seed
@@ -308,7 +309,8 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         return _report_so_far(preset_name, houses, out, overrides, quiet, seeds)
     os.makedirs(out, exist_ok=True)
     log, base = _setup(out, preset_name, overrides, quiet)
-    all_results, timings, graphs, curves, rnet = {}, {}, {}, {}, {}
+    all_results, timings, graphs, curves, rnet, hosts = {}, {}, {}, {}, {}, {}
+    host = None
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
@@ -318,6 +320,13 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
                 log(f"house {house}: {len(restored)} files of finished seeds taken from the archive {archive}")
         timer = PartTimer(os.path.join(folder, "timings.json"))
         es_path = check_eval_set(folder, base)  # before hours of training, not after
+        load_hosts(os.path.join(folder, HOSTS))  # a malformed file is named now, not after hours of training
+        if not all(seed_finished(seed_folder(folder, s)) for s in range(seeds)):  # this machine times parts here
+            if host is None:
+                host = describe_host(base)
+                log(f"host: {host['cpu']}, {host['cores']} cores, torch {host['torch_cpu']}, g "
+                    f"{host['g_frames_per_s']:.0f} frames/s forward and backward on one thread")
+            add_host(os.path.join(folder, HOSTS), host)
         per_seed = []
         for seed in range(seeds):
             sf = seed_folder(folder, seed)
@@ -338,7 +347,8 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
                 log(f"{_part(f'house {house}', seed)}: {n} result files kept in the archive {archive}")
         all_results[str(house)] = merge_house(per_seed, log, house)
         timings[str(house)] = timer.parts
-    report = write_report(out, base, all_results, timings, graphs, curves, rnet)
+        hosts[str(house)] = load_hosts(os.path.join(folder, HOSTS))
+    report = write_report(out, base, all_results, timings, graphs, curves, rnet, hosts)
     log(f"report written to {os.path.join(out, 'report.md')}")
     return report
 
@@ -360,7 +370,7 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
     if not os.path.isdir(out):
         raise FileNotFoundError(f"{out}: no such folder (nothing reproduced there yet)")
     log, base = _setup(out, preset_name, overrides, quiet)
-    all_results, timings, graphs, curves, rnet = {}, {}, {}, {}, {}
+    all_results, timings, graphs, curves, rnet, hosts = {}, {}, {}, {}, {}, {}
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         done = [s for s in range(seeds) if seed_finished(seed_folder(folder, s))]
@@ -376,8 +386,9 @@ def _report_so_far(preset_name, houses, out, overrides, quiet, seeds) -> dict:
         if (g := memory_graph(folder, log, cached_only=True)) is not None:
             graphs[str(house)] = g
         timings[str(house)] = PartTimer(os.path.join(folder, "timings.json")).parts
+        hosts[str(house)] = load_hosts(os.path.join(folder, HOSTS))
     if not all_results:
         raise FileNotFoundError(f"{out}: no house has a seed with every method evaluated yet")
-    report = write_report(out, base, all_results, timings, graphs, curves, rnet)
+    report = write_report(out, base, all_results, timings, graphs, curves, rnet, hosts)
     log(f"report of the finished parts written to {os.path.join(out, 'report.md')}")
     return report

@@ -14,9 +14,14 @@ def _write(path, text):
         f.write(text)
 
 
+def _host(started):
+    return {"started": started, "cpu": "Test CPU", "cores": 2, "torch_cpu": "AVX2", "g_frames_per_s": 300.0}
+
+
 def _seed_folder(house):
     _write(house / "evalset.npz", "goals")
     _write(house / "timings.json", json.dumps({"train ours_dense": 10.0, "evaluate": 3.0}))
+    _write(house / "hosts.json", json.dumps([_host("2026-12-20 08:00:00")]))
     _write(house / "ours_dense" / "eval.json", json.dumps({"spl": 0.25}))
     _write(house / "ours_dense" / "rnet_eval.json", "{}")
     _write(house / "ours_dense" / "checkpoints" / "final.pt", "weights")
@@ -49,12 +54,16 @@ def test_restore_gives_back_what_is_missing_and_merges_timings(tmp_path):
     save_seed(str(house), str(house), str(arch))
     fresh = tmp_path / "fresh" / "house_7"
     _write(fresh / "timings.json", json.dumps({"train ours_dense (seed 1)": 5.0, "evaluate": 4.0}))
+    _write(fresh / "hosts.json", json.dumps([_host("2026-12-22 00:46:00")]))  # the machine that goes on
     _write(fresh / "ours_dense" / "eval.json", json.dumps({"spl": 0.75}))  # its own: kept
     written = restore_house(str(arch), str(fresh))
     assert str(fresh / "ours_dense" / "rnet_eval.json") in written
     assert json.load(open(fresh / "ours_dense" / "eval.json")) == {"spl": 0.75}
     assert json.load(open(fresh / "timings.json")) == {"train ours_dense": 10.0, "evaluate": 4.0,
                                                         "train ours_dense (seed 1)": 5.0}
+    assert json.load(open(fresh / "hosts.json")) == [_host("2026-12-20 08:00:00"), _host("2026-12-22 00:46:00")]
+    save_seed(str(fresh), str(fresh), str(arch))  # and the archive keeps both machines
+    assert json.load(open(arch / "hosts.json")) == [_host("2026-12-20 08:00:00"), _host("2026-12-22 00:46:00")]
     assert restore_house(str(tmp_path / "none"), str(fresh)) == []
 
 

@@ -36,6 +36,8 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert all(rep["coverage_se"][m]["1"] is not None for m in EXPLORE_ROWS)
     assert rep["coverage_episodes"] == [2]
     parts = rep["timings_s"]["1"]
+    (host,) = rep["hosts"]["1"]  # the machine that worked on the house, and its speed
+    assert host["g_frames_per_s"] > 0 and f"| 1 | {host['started']} |" in open(os.path.join(out, "report.md")).read()
     assert {"train ours_dense", "train sptm", "evaluate", "eval memory graph"} <= set(parts)
     g = rep["memory_graph"]["1"]
     assert g["entries"] >= 1 and {"edges", "connected", "spearman", "localisation_m_median"} <= set(g)
@@ -98,6 +100,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert [s["spl"] for s in two["per_seed"]["1"]["ours_dense"]] == [rep["table"]["spl"]["ours_dense"]["1"],
                                                                       seed1["spl"]]
     assert "train ours_dense (seed 1)" in two["timings_s"]["1"] and two["rnet"]["1"]["seeds"] == 2
+    assert len(two["hosts"]["1"]) == 2 and two["hosts"]["1"][0] == host  # a second start of work on the house
     assert "SPL (%) of each seed" in open(os.path.join(out, "report.md")).read()
     # the archive: each finished seed's small results kept, and a fresh --out goes on from them with no training
     arch, fresh = str(tmp_path / "archive"), str(tmp_path / "fresh")
@@ -109,6 +112,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert back["table"] == two["table"] and back["nav_curves"] == two["nav_curves"] and back["rnet"] == two["rnet"]
     assert back["memory_graph"] == two["memory_graph"] and back["coverage_curves"] == two["coverage_curves"]
     assert back["timings_s"] == two["timings_s"]
+    assert kept["hosts"] == back["hosts"] == two["hosts"]  # nothing ran, so no machine added; the archive keeps them
     assert reproduce("tiny", ["1"], arch, quiet=True, seeds=2, report_only=True)["table"] == two["table"]
     # the same command with another config is refused on the archive's seeds too
     with pytest.raises(StaleRunError, match="stages.explore_updates"):
