@@ -259,7 +259,8 @@ class StageConfig:
     nav_goals: str = "memory"
     """Where training goals come from: memory (ours: a random SMB entry), walked (a random view of the episode's
     own walk so far, any step, not only those that entered the SMB: still self-supervised, its dense reward heads
-    for the entry R localises the view at; not in the paper) or evalset (the supervised baseline, trained on the
+    for the entry R localises the view at; it keeps every view of the episode, 115 MB per env at the paper's
+    2000 steps of 160x120; not in the paper) or evalset (the supervised baseline, trained on the
     evaluation goals as the paper does; a goal then counts as reached by the true distance)."""
     nav_init: str = "cnn"
     """How the navigation policy starts: cnn (with the exploration policy's CNN, the rest fresh) or explore (as the

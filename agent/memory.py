@@ -18,6 +18,11 @@ from selfnav.agent.device import model_device
 from selfnav.agent.nets import ReachabilityNet
 
 
+VIEW_BLOCK_FLOATS = 1 << 22
+"""view_goal_candidates localises views against every entry in passes of at most this many floats of R's input
+(the paper's 2000 steps against 1000 entries of 512 would be 4 GB in one)."""
+
+
 @dataclass
 class MemoryStep:
     novelty: float
@@ -185,8 +190,10 @@ class SceneMemory:
             far = np.arange(len(feats))
         if not self.size:
             return far, np.full(len(feats), -1, np.int64)
-        logits = self.rnet.logits_from_keys(self.rnet.query_key(feats)[:, None], self.keys[None, : self.size])
-        nodes = logits.argmax(dim=1).cpu().numpy().astype(np.int64)  # [N]
+        q_views, keys = self.rnet.query_key(feats), self.keys[: self.size]
+        block = max(1, VIEW_BLOCK_FLOATS // (self.size * keys.shape[-1]))  # views per pass of R's f
+        nodes = np.concatenate([self.rnet.logits_from_keys(q_views[b:b + block, None], keys[None]).argmax(dim=1)
+                                .cpu().numpy() for b in range(0, len(feats), block)]).astype(np.int64)  # [N]
         if within is not None and self.prev_closest is not None:
             near = self.graph.distances_from(self.prev_closest)[nodes[far]] <= within
             far = far[near] if near.any() else far

@@ -135,7 +135,7 @@ def test_goal_candidates_are_far_entries_nearest_first_on_the_graph():
     assert list(one.goal_candidates(torch.tensor([0.0]), 0.5)) == [0]
 
 
-def test_view_goal_candidates_are_far_views_with_the_entries_they_localise_at():
+def test_view_goal_candidates_are_far_views_with_the_entries_they_localise_at(monkeypatch):
     """stages.nav_goals = walked: the same chain of entries at 0, 1.6, 3.2, 4.8, 6.4, the agent at 6.4 localised at
     entry 4, and views walked at 0.3, 1.5, 3.0, 5.0, 6.2, 6.5: R localises them at entries 0, 1, 2, 3, 4, 4; the last
     two are where the agent stands (within 1 m), so views 0-3 are the goals; within 2 edges of entry 4, views 2 and 3
@@ -152,6 +152,9 @@ def test_view_goal_candidates_are_far_views_with_the_entries_they_localise_at():
     assert list(mem.view_goal_candidates(torch.tensor([6.3]), views[4:], 0.5)[0]) == [0, 1]
     far, nodes = _mem().view_goal_candidates(here, views, 0.5)
     assert list(far) == [0, 1, 2, 3] and list(nodes) == [-1] * 6
+    monkeypatch.setattr("selfnav.agent.memory.VIEW_BLOCK_FLOATS", 10)  # two views per pass: the same answer
+    far, nodes = mem.view_goal_candidates(here, views, 0.5)
+    assert list(far) == [0, 1, 2, 3] and list(nodes) == [0, 1, 2, 3, 4, 4]
 
 
 def test_next_on_path_walks_the_shortest_path_towards_the_goal():
