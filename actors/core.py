@@ -287,7 +287,8 @@ class ActorCore:
         s.goal = _Goal(dense=DenseNavTracker(self.cfg.memory.dense_rule))
         s.walked = _Walked()
         s.stats = {"reward_" + k: 0.0 for k in REWARD_SOURCES}
-        s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0, reached_true_m=0.0, reached_within_1m=0)
+        s.stats.update(goals_reached=0, oracle_goals_reached=0, goals_set=0, goal_true_m=0.0, reached_true_m=0.0,
+                       reached_within_1m=0)
         s.out = _Outbox()
 
     def _observe(self, envs: list[int]) -> list[MemoryStep]:
@@ -438,6 +439,7 @@ class ActorCore:
             goal.last_length = goal.distance = memory.graph.shortest_path_length(memory.prev_closest, goal.node)
             goal.dense(goal.last_length)
         s.stats["goals_set"] += 1
+        s.stats["goal_true_m"] += float(min(true_d, 100.0))  # how far training goals are (ground truth, for people)
 
     def _show_waypoint(self, i: int):
         """policy.waypoint_ahead = k: env i's policy is shown the view of the entry k memory-graph edges along the

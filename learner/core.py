@@ -46,6 +46,28 @@ LOGP_FLOOR = -50.0
 """Log-probabilities of sampled actions are far above it (a policy assigns e^-50 to no action it samples)."""
 
 
+def episode_figures(stats: list[dict]) -> dict:
+    """A batch's episode figures for its metrics row, from each episode's `episode_stats`: per-episode means
+    (coverage, memory size, goals reached, true arrivals, goals set, reward of each source); per goal set, the mean
+    true distance to it when it was set; per "reached", the mean true distance then and the share within 1 m (ground
+    truth, for people only)."""
+    row = {}
+    for k in ("coverage_m2", "memory_size", "goals_reached", "oracle_goals_reached", "goals_set"):
+        vals = [s.get(k) for s in stats if k in s]
+        if vals:
+            row[f"episode/{k}"] = float(np.mean(vals))
+    arrived = sum(s.get("goals_reached", 0) for s in stats)
+    if arrived:
+        row["episode/reached_true_m"] = sum(s.get("reached_true_m", 0.0) for s in stats) / arrived
+        row["episode/reached_within_1m"] = sum(s.get("reached_within_1m", 0) for s in stats) / arrived
+    goals = sum(s.get("goals_set", 0) for s in stats if "goal_true_m" in s)
+    if goals:
+        row["episode/goal_true_m"] = sum(s["goal_true_m"] for s in stats if "goal_true_m" in s) / goals
+    for src in REWARD_SOURCES:
+        row[f"reward/{src}"] = float(np.mean([s.get("reward_" + src, 0.0) for s in stats]))
+    return row
+
+
 class LearnerCore:
     def __init__(self, cfg: Config, run: str, out: str, seed: int = 0, log=print, device: str | torch.device = "cpu"):
         self.cfg, self.run, self.out, self.log = cfg, run, out, log
@@ -309,16 +331,7 @@ class LearnerCore:
         row.update({f"actors/{who}/steps_per_s": n / dt for who, n in sorted(self.steps_by_actor.items())})
         self.steps_by_actor.clear()
         self._steps_at_update, self._t_update = steps, now
-        for k in ("coverage_m2", "memory_size", "goals_reached", "oracle_goals_reached", "goals_set"):
-            vals = [e["stats"].get(k) for e in eps if k in e["stats"]]
-            if vals:
-                row[f"episode/{k}"] = float(np.mean(vals))
-        arrived = sum(e["stats"].get("goals_reached", 0) for e in eps)
-        if arrived:  # the true distance at the agent's own "reached" (ground truth, for people only)
-            row["episode/reached_true_m"] = sum(e["stats"].get("reached_true_m", 0.0) for e in eps) / arrived
-            row["episode/reached_within_1m"] = sum(e["stats"].get("reached_within_1m", 0) for e in eps) / arrived
-        for src in REWARD_SOURCES:
-            row[f"reward/{src}"] = float(np.mean([e["stats"].get("reward_" + src, 0.0) for e in eps]))
+        row.update(episode_figures([e["stats"] for e in eps]))
         row.update({k: v for k, v in self.counters.items() if k.startswith(("rejected/", "dropped/", "evicted_"))})
         self._record(row)
         out = [self.weights(name)]

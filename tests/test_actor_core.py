@@ -462,7 +462,7 @@ def test_walked_goals_are_views_of_the_episode_heading_for_their_localised_entri
     cfg.stages.nav_goals, cfg.memory.tau = "walked", 0.5208  # untrained R (torch seed 0) says 0.519-0.524
     core, _ = _navigating_actor(cfg)
     s, memory, rnet = core.slots[0], core.agent.memories[0], core.models["rnet"]
-    seen, set_goal, goals, ruled = [], core._set_goal, [], []
+    seen, set_goal, goals, ruled, away = [], core._set_goal, [], [], []
     env_step, env_reset = s.env.step, s.env.reset
 
     def reset(**kw):
@@ -494,6 +494,8 @@ def test_walked_goals_are_views_of_the_episode_heading_for_their_localised_entri
         assert torch.allclose(goal.key, rnet.memory_key(s.walked.feats[k][None])[0])
         assert goal.node == memory.localise(s.walked.feats[k])
         goals.append(k)
+        geo = s.env.unwrapped.geometry
+        away.append(min(geo.geodesic(s.env.unwrapped.state, s.walked.states[k]), 100.0))
 
     s.env.reset, s.env.step, core._set_goal = reset, step, checked_set_goal
     chunks = []
@@ -503,3 +505,24 @@ def test_walked_goals_are_views_of_the_episode_heading_for_their_localised_entri
     entry_steps = set(memory.steps[: memory.size].tolist())
     assert any(ruled)  # the rule chose among views, some far and some not (tau sits inside untrained R's range)
     assert any(k not in entry_steps for k in goals)  # views, not only SMB entries (index k is step k's view)
+    stats = chunks[-1].meta["episode_stats"]  # how far each goal was when set, summed (ground truth, for people)
+    assert stats["goal_true_m"] == pytest.approx(sum(away)) and sum(away) > 0
+
+
+def test_the_learners_episode_figures_by_hand():
+    """Per-episode means; the true distance per goal set and per "reached" (not per episode); the reward sums."""
+    from selfnav.learner.core import episode_figures
+
+    a = {"coverage_m2": 10.0, "goals_set": 3, "goal_true_m": 6.0, "goals_reached": 2, "reached_true_m": 3.0,
+         "reached_within_1m": 1, "reward_curiosity": 1.0}
+    b = {"coverage_m2": 20.0, "goals_set": 1, "goal_true_m": 4.0, "goals_reached": 0, "reached_true_m": 0.0,
+         "reached_within_1m": 0}
+    row = episode_figures([a, b])
+    assert row["episode/coverage_m2"] == 15.0 and row["episode/goals_set"] == 2.0
+    assert row["episode/goal_true_m"] == 2.5  # 10 m over 4 goals, not the mean of 2 and 4
+    assert row["episode/reached_true_m"] == 1.5 and row["episode/reached_within_1m"] == 0.5  # over 2 arrivals
+    assert row["reward/curiosity"] == 0.5 and "episode/memory_size" not in row
+    old = {"goals_set": 5}  # an actor that does not send goal_true_m: its goals are left out of the mean
+    assert episode_figures([a, old])["episode/goal_true_m"] == 2.0
+    assert "episode/goal_true_m" not in episode_figures([old]) and "episode/reached_true_m" not in \
+        episode_figures([b])
