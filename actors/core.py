@@ -390,9 +390,9 @@ class ActorCore:
     def _set_goal(self, i: int):
         """Ours: a random SMB entry the agent does not already stand at (R(x_t, m) < tau); with nav_goals = walked, a
         random view of the episode's walk so far, by the same rule, heading for the entry R localises it at. The
-        supervised baseline
-        (nav_goals = evalset): a random goal of the house's eval set more than 1 m (true distance) from the agent, so
-        that, as for ours, a new goal is never one it already stands at (which would pay the arrival for nothing)."""
+        supervised baseline (nav_goals = evalset): a random goal of the house's eval set more than 1 m (true
+        distance) from the agent, so that, as for ours, a new goal is never one it already stands at (which would pay
+        the arrival for nothing)."""
         s, memory, rnet = self.slots[i], self.agent.memories[i], self.models["rnet"]
         goal = s.goal
         limit = goal_limit(self.cfg.stages.goal_curriculum, self.versions["navigate"],
