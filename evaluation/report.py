@@ -297,7 +297,7 @@ def _markdown(r: dict, figs: list[str]) -> str:
             for part, sec in parts.items():
                 lines.append(f"| {h} | {part} | {sec:.0f} |")
             lines.append(f"| {h} | **total** | {sum(parts.values()):.0f} |")
-    if any(r.get("hosts", {}).values()):
+    if any(r["hosts"].values()):
         lines += ["", "## Hosts (each start of work on a house; g: R's encoder, forward and backward, one thread)", "",
                   "| house | started | CPU | cores | torch | g frames/s |", "|---|---|---|---|---|---|"]
         for h, rows in r["hosts"].items():

@@ -61,6 +61,10 @@ def _merge_host_files(archive: str, run: str, dst: str) -> None:
     atomic_write_text(dst, json.dumps(merge_hosts(load_hosts(archive), load_hosts(run)), indent=1))
 
 
+MERGED = {TIMINGS: _merge_timings, HOSTS: _merge_host_files}
+"""House files that both the archive and a run folder may hold, each merged by its function (archive, run, dst)."""
+
+
 def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[str]:
     """Copy one finished house and seed's small results (and the house's eval sets and timings) from the run folder
     to the archive; the archive's paths written."""
@@ -72,14 +76,11 @@ def save_seed(house_folder: str, seed_folder: str, archive_house: str) -> list[s
             dst = os.path.join(archive_house, name)
             shutil.copyfile(src, dst)
             written.append(dst)
-    if os.path.exists(os.path.join(house_folder, TIMINGS)):
-        dst = os.path.join(archive_house, TIMINGS)
-        _merge_timings(dst, os.path.join(house_folder, TIMINGS), dst)
-        written.append(dst)
-    if os.path.exists(os.path.join(house_folder, HOSTS)):
-        dst = os.path.join(archive_house, HOSTS)
-        _merge_host_files(dst, os.path.join(house_folder, HOSTS), dst)
-        written.append(dst)
+    for name, merge in MERGED.items():
+        if os.path.exists(os.path.join(house_folder, name)):
+            dst = os.path.join(archive_house, name)
+            merge(dst, os.path.join(house_folder, name), dst)
+            written.append(dst)
     rel = os.path.relpath(seed_folder, house_folder)
     for method in sorted(os.listdir(seed_folder)):
         run = os.path.join(seed_folder, method)
@@ -110,11 +111,8 @@ def restore_house(archive_house: str, house_folder: str) -> list[str]:
         for name in sorted(files):
             src = os.path.join(root, name)
             dst = os.path.join(house_folder, os.path.relpath(src, archive_house))
-            if name == TIMINGS and root == archive_house:
-                _merge_timings(src, dst, dst)
-                continue
-            if name == HOSTS and root == archive_house:
-                _merge_host_files(src, dst, dst)
+            if name in MERGED and root == archive_house:
+                MERGED[name](src, dst, dst)
                 continue
             if os.path.exists(dst):
                 if name in HOUSE_FILES and not filecmp.cmp(src, dst, shallow=False):

@@ -36,9 +36,9 @@ import os
 
 from selfnav.agent.config import Config, apply_overrides, preset as make_preset
 from selfnav.evaluation.graph_fidelity import graph_report
+from selfnav.evaluation.hosts import HOSTS, add_host, describe_host, load_hosts
 from selfnav.evaluation.report import merge_seeds, write_report
 from selfnav.evaluation.sptm import train_sptm_job
-from selfnav.evaluation.hosts import HOSTS, add_host, describe_host, load_hosts
 from selfnav.evaluation.timing import PartTimer
 from selfnav.learner.rnet_job import eval_job
 from selfnav.runtime.repro_archive import restore_house, save_seed
