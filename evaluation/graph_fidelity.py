@@ -81,12 +81,18 @@ def explore_graph(env, agent, steps: int, seed: int = 0) -> dict:
             "localisation_far": float(np.mean(np.asarray(loc) > FAR_M)) if loc else None}
 
 
-def graph_report(run: str, episodes: int = 3, seed: int = 0) -> dict:
-    """`explore_graph` over `episodes` episodes of a trained run, and their means."""
+def graph_report(run: str, episodes: int = 3, seed: int = 0, steps: int | None = None,
+                 tau: float | None = None) -> dict:
+    """`explore_graph` over `episodes` episodes of a trained run, and their means: `steps` each (default the run's
+    stages.nav_explore_steps), with the SMB's insertion threshold `tau` in place of the run's memory.tau when given
+    (at this evaluation only: how a denser or sparser memory would map the house)."""
     agent = PolicyAgent.from_run(run, seed=seed)
+    steps = agent.cfg.stages.nav_explore_steps if steps is None else steps
+    if tau is not None:
+        agent.memory.tau = tau
     env = eval_env(run_house(run), agent.cfg)
     try:
-        eps = [explore_graph(env, agent, agent.cfg.stages.nav_explore_steps, seed=seed + k) for k in range(episodes)]
+        eps = [explore_graph(env, agent, steps, seed=seed + k) for k in range(episodes)]
     finally:
         env.close()
 
@@ -98,7 +104,7 @@ def graph_report(run: str, episodes: int = 3, seed: int = 0) -> dict:
                                                       "localisation_far")}
     summary["edge_m_median"] = mean(lambda e: e["edge_m"]["median"])
     summary["localisation_m_median"] = mean(lambda e: e["localisation_m"]["median"])
-    return {"run": run, "steps": agent.cfg.stages.nav_explore_steps, "episodes": eps, "mean": summary}
+    return {"run": run, "steps": steps, "tau": agent.memory.tau, "episodes": eps, "mean": summary}
 
 
 def format_graph_report(res: dict) -> str:
@@ -108,7 +114,8 @@ def format_graph_report(res: dict) -> str:
     def fmt(v, f):
         return "n/a" if v is None else format(v, f)
 
-    return (f"{res['run']}: {res['steps']} exploration steps, mean of {len(res['episodes'])} episodes\n"
+    return (f"{res['run']}: {res['steps']} exploration steps at tau {res['tau']:g}, mean of {len(res['episodes'])} "
+            f"episodes\n"
             f"  SMB entries {fmt(m['entries'], '.1f')}, graph edges {fmt(m['edges'], '.1f')}, "
             f"connected pairs {fmt(m['connected'], '.0%')}\n"
             f"  Spearman(graph edges, geodesic m) {fmt(m['spearman'], '.2f')}, {fmt(m['m_per_edge'], '.2f')} m per "

@@ -1,16 +1,20 @@
 """The memory graph's fidelity to geodesic distance (`selfnav graph`): rank correlation, pair connectivity, and where
 the SMB entries are placed."""
 
+import json
 import math
+import re
 
 import numpy as np
 import pytest
+import torch
 
 from selfnav.agent.config import preset
 from selfnav.agent.memory import MemoryGraph
 from selfnav.agent.models import build_models
 from selfnav.evaluation.agents import PolicyAgent
-from selfnav.evaluation.graph_fidelity import explore_graph, fidelity, graph_distances, spearman
+from selfnav.evaluation.graph_fidelity import (explore_graph, fidelity, format_graph_report, graph_distances,
+                                               graph_report, spearman)
 from selfnav.evaluation.run_eval import eval_env
 
 
@@ -77,3 +81,35 @@ def test_every_view_entering_makes_a_chain(setup):
     assert res["connected"] == pytest.approx(0.5)
     assert res["edge_m"]["p90"] <= cfg.env.forward_step + 1e-6  # consecutive entries are one step apart at most
     assert res["localisation_m"]["median"] is None and res["localisation_far"] is None
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A run folder as `selfnav train` leaves it, with untrained weights: its config, house and final checkpoint."""
+    run = tmp_path_factory.mktemp("run")
+    cfg = preset("tiny")
+    (run / "checkpoints").mkdir()
+    torch.save({"config": cfg.to_dict(), "models": {k: m.state_dict() for k, m in build_models(cfg).items()}},
+               run / "checkpoints" / "final.pt")
+    (run / "house.json").write_text(json.dumps({"house": 1}))
+    return str(run)
+
+
+def test_graph_report_takes_the_steps_and_the_insertion_threshold_it_is_given(tiny_run):
+    only_first = graph_report(tiny_run, episodes=1, steps=15, tau=1e-9)  # nothing is that novel but x_0
+    assert only_first["steps"] == 15 and only_first["tau"] == 1e-9
+    assert only_first["mean"]["entries"] == 1 and only_first["mean"]["edges"] == 0
+    every = graph_report(tiny_run, episodes=2, steps=15, tau=1 - 1e-9)  # every view is novel
+    assert every["mean"]["entries"] == 15 and len(every["episodes"]) == 2
+    default = graph_report(tiny_run, episodes=1)
+    assert default["steps"] == preset("tiny").stages.nav_explore_steps and default["tau"] == preset("tiny").memory.tau
+    assert "at tau 0.5" in format_graph_report(default)
+
+
+def test_graph_cli_names_a_bad_flag(tiny_run, capsys):
+    from selfnav.cli import main
+    with pytest.raises(SystemExit, match=re.escape("--tau must be in (0, 1), got 1.5")):
+        main(["graph", tiny_run, "--tau", "1.5"])
+    with pytest.raises(SystemExit):
+        main(["graph", tiny_run, "--steps", "0"])
+    assert "argument --steps: must be a whole number of at least 1, got '0'" in capsys.readouterr().err

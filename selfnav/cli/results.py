@@ -55,7 +55,9 @@ def cmd_graph(a) -> int:
     torch.set_num_threads(a.threads)
     if a.episodes < 1:
         raise SystemExit(f"selfnav graph: --episodes must be at least 1, got {a.episodes}")
-    res = graph_report(a.run, episodes=a.episodes, seed=a.seed)
+    if a.tau is not None and not 0 < a.tau < 1:
+        raise SystemExit(f"selfnav graph: --tau must be in (0, 1), got {a.tau}")
+    res = graph_report(a.run, episodes=a.episodes, seed=a.seed, steps=a.steps, tau=a.tau)
     print(json.dumps(res, indent=1) if a.json else format_graph_report(res))
     return 0
 
@@ -155,6 +157,9 @@ def add_commands(sub) -> None:
                         "signal): SMB size, rank correlation with geodesic distance, localisation error")
     gr.add_argument("run", help="a run folder written by `selfnav train`")
     gr.add_argument("--episodes", type=int, default=3, help="exploration episodes from the entrance (default 3)")
+    gr.add_argument("--steps", type=at_least_one, help="steps per episode (default the run's stages.nav_explore_steps)")
+    gr.add_argument("--tau", type=float, help="the SMB's insertion threshold at this evaluation only (default the "
+                    "run's memory.tau): how a denser (higher) or sparser memory would map the house")
     gr.add_argument("--seed", type=int, default=0)
     gr.add_argument("--threads", type=at_least_one, default=1)
     gr.add_argument("--json", action="store_true", help="print JSON (every episode and the means)")
