@@ -12,6 +12,7 @@ import torch
 from selfnav.agent.config import preset
 from selfnav.agent.memory import MemoryGraph
 from selfnav.agent.models import build_models
+from selfnav.cli import main
 from selfnav.evaluation.agents import PolicyAgent
 from selfnav.evaluation.graph_fidelity import (explore_graph, fidelity, format_graph_report, graph_distances,
                                                graph_report, spearman)
@@ -107,7 +108,6 @@ def test_graph_report_takes_the_steps_and_the_insertion_threshold_it_is_given(ti
 
 
 def test_graph_cli_names_a_bad_flag(tiny_run, capsys):
-    from selfnav.cli import main
     with pytest.raises(SystemExit, match=re.escape("--tau must be in (0, 1), got 1.5")):
         main(["graph", tiny_run, "--tau", "1.5"])
     with pytest.raises(SystemExit):
