@@ -5,7 +5,10 @@ Images enter as uint8 [B, H, W, 3] and are scaled to [0, 1] here, so callers nev
 
 from __future__ import annotations
 
+import copy
+import itertools
 import math
+import warnings
 
 import torch
 import torch.nn as nn
@@ -97,6 +100,48 @@ class ReachabilityNet(nn.Module):
         """Logits of R for image pairs."""
         g = self.embed(torch.cat([x_i, x_j]))
         return self.f(g[: len(x_i)], g[len(x_i):])
+
+
+class InferenceG:
+    """g for acting and evaluating (`AgentStep`, SPTM): on the CPU, a frozen TorchScript copy of rnet's g whose batch
+    norms are folded into the convolutions and whose convolutions run on oneDNN with weights packed once
+    (`torch.jit.optimize_for_inference`). At the cpu preset's 64x64 views it ran 1.08x eager g at one view per call
+    and 1.51x at an actor's 2 (`selfnav bench agent` reports the ratios; docs/results/throughput_cpu_h2/). Its
+    features equal eager g's to float rounding.
+
+    The copy is rebuilt whenever one of g's tensors changes (their version counters move with load_state_dict and
+    optimiser steps) and is bypassed, for eager g, while rnet is in training mode, off the CPU, or with
+    `enabled=False`; if torch cannot build it, eager g is used from then on, with a warning."""
+
+    def __init__(self, rnet: ReachabilityNet, enabled: bool = True):
+        self.rnet, self.enabled = rnet, enabled
+        self._key: tuple | None = None
+        self._fast = None
+
+    def __call__(self, x_uint8: torch.Tensor) -> torch.Tensor:
+        """g: uint8 [B, H, W, 3] -> [B, D]."""
+        if (not self.enabled or self.rnet.training or x_uint8.device.type != "cpu" or torch.is_grad_enabled()
+                or len(x_uint8) == 0):
+            return self.rnet.embed(x_uint8)
+        key = self._weights_key()
+        if key != self._key:
+            self._fast, self._key = self._build(x_uint8[:1]), key
+        return self.rnet.embed(x_uint8) if self._fast is None else self._fast(to_chw(x_uint8))
+
+    def _weights_key(self) -> tuple:
+        g = self.rnet.g
+        return tuple((t.data_ptr(), t._version) for t in itertools.chain(g.parameters(), g.buffers()))
+
+    def _build(self, example: torch.Tensor):
+        try:
+            with warnings.catch_warnings():  # TorchScript is deprecated in favour of torch.compile, which needs a
+                warnings.simplefilter("ignore", DeprecationWarning)  # compiler at run time; pinned torch keeps it
+                traced = torch.jit.trace(copy.deepcopy(self.rnet.g).eval(), to_chw(example), check_trace=False)
+                return torch.jit.optimize_for_inference(traced)
+        except RuntimeError as e:
+            warnings.warn(f"InferenceG: eager g from now on, torch could not optimise it: {e}")
+            self.enabled = False
+            return None
 
 
 # --- policies -------------------------------------------------------------------------------------------------------

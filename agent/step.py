@@ -17,6 +17,7 @@ import torch
 from selfnav.agent.config import Config
 from selfnav.agent.device import model_device
 from selfnav.agent.memory import MemoryStep, SceneMemory, memory_batch
+from selfnav.agent.nets import InferenceG
 
 
 class AgentStep:
@@ -26,6 +27,8 @@ class AgentStep:
     def __init__(self, models: dict, cfg: Config, n_envs: int):
         self.models = models
         self.device = model_device(models["rnet"])
+        self.g_net = InferenceG(models["rnet"], cfg.runtime.inference_g)
+        """g as this agent runs it: the optimised copy on the CPU (runtime.inference_g), eager g elsewhere."""
         e, m = cfg.env, cfg.memory
         self.memories = [SceneMemory(models["rnet"], m.tau, m.capacity, (e.height, e.width, 3)) for _ in range(n_envs)]
         self.g: list[torch.Tensor | None] = [None] * n_envs
@@ -46,7 +49,7 @@ class AgentStep:
         """g of each view x_t, in one batched pass, then the SMB update of its env at step t. envs: the envs the
         views belong to (default all, in order)."""
         envs = list(range(len(views))) if envs is None else envs
-        g = self.models["rnet"].embed(self._to(views))  # [E, H, W, 3] -> [E, D]
+        g = self.g_net(self._to(views))  # [E, H, W, 3] -> [E, D]
         steps = []
         for k, i in enumerate(envs):
             self.g[i] = g[k]
@@ -56,7 +59,7 @@ class AgentStep:
     @torch.no_grad()
     def embed(self, views: list[np.ndarray]) -> torch.Tensor:
         """g of views that are not observations (goal views): [N, H, W, 3] -> [N, D]."""
-        return self.models["rnet"].embed(self._to(views))
+        return self.g_net(self._to(views))
 
     @torch.no_grad()
     def policy(self, name: str, views: list[np.ndarray], t: list[int], goals: list[np.ndarray] | None = None,

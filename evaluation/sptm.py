@@ -24,7 +24,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
 
 from selfnav.agent.config import Config
-from selfnav.agent.nets import PolicyCNN, ReachabilityNet
+from selfnav.agent.nets import InferenceG, PolicyCNN, ReachabilityNet
 from selfnav.learner.rnet_job import collect_walks
 from selfnav.storage.atomic import atomic_save
 from selfnav.storage.progress import progress_bar
@@ -90,8 +90,9 @@ class SPTMAgent:
     name = "sptm"
 
     def __init__(self, rnet: ReachabilityNet, loco: LocomotionNet, shortcut: float = 0.95, min_gap: int = 10,
-                 lookahead: int = 5, reach: float = 0.5, seed: int = 0):
+                 lookahead: int = 5, reach: float = 0.5, seed: int = 0, inference_g: bool = True):
         self.rnet, self.loco = rnet.eval(), loco.eval()
+        self.g = InferenceG(self.rnet, inference_g)
         self.shortcut, self.min_gap, self.lookahead, self.reach = shortcut, min_gap, lookahead, reach
         self.rng = np.random.default_rng(seed)
         self.reset()
@@ -116,7 +117,7 @@ class SPTMAgent:
 
     @torch.no_grad()
     def act(self, obs, t, goal_view=None) -> int:
-        g = self.rnet.embed(torch.from_numpy(np.ascontiguousarray(obs))[None])[0]
+        g = self.g(torch.from_numpy(np.ascontiguousarray(obs))[None])[0]
         if goal_view is None:  # the random exploration that builds the memory
             self.frames.append(obs.copy())
             self.feats.append(g)
@@ -125,7 +126,7 @@ class SPTMAgent:
             self._build()
         if self.goal_view is None or not np.array_equal(goal_view, self.goal_view):
             self.goal_view = goal_view.copy()
-            gg = self.rnet.embed(torch.from_numpy(np.ascontiguousarray(goal_view))[None])[0]
+            gg = self.g(torch.from_numpy(np.ascontiguousarray(goal_view))[None])[0]
             goal_node = int(np.argmax(self._probs(gg, self.keys)))
             d, pred = shortest_path(self.graph, unweighted=True, indices=goal_node, return_predecessors=True)
             self.dist_to_goal, self.pred, self.goal_node = d, pred, goal_node
@@ -172,4 +173,4 @@ def load_sptm(path: str, seed: int = 0) -> SPTMAgent:
     rnet.load_state_dict(ck["rnet"])
     loco = LocomotionNet(cfg.env.height, cfg.env.width)
     loco.load_state_dict(ck["locomotion"])
-    return SPTMAgent(rnet, loco, seed=seed)
+    return SPTMAgent(rnet, loco, seed=seed, inference_g=cfg.runtime.inference_g)

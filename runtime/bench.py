@@ -10,7 +10,7 @@ import numpy as np
 import selfnav.sim  # noqa: F401  (registers selfnav/House-v0)
 from selfnav.agent.config import preset
 from selfnav.agent.memory import SceneMemory
-from selfnav.agent.nets import ReachabilityNet, make_policy
+from selfnav.agent.nets import InferenceG, ReachabilityNet, make_policy
 from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
 
 
@@ -85,9 +85,31 @@ def bench_env(house=0, steps: int = 600, sizes=((160, 120), (64, 64))) -> dict:
     return out
 
 
+def _g_speedup(rnet, embed, obs, batches, repeats: int) -> dict:
+    """Eager g's time over `embed`'s per call, per batch size: medians of 5 alternating rounds of `repeats` calls."""
+    import torch
+
+    out = {}
+    with torch.no_grad():
+        for b in batches:
+            x = torch.from_numpy(np.stack([obs] * b))
+            embed(x), rnet.embed(x)  # warm-up: the optimised copy is built on its first call
+            eager, fast = [], []
+            for _ in range(5):
+                for fn, times in ((rnet.embed, eager), (embed, fast)):
+                    t0 = time.perf_counter()
+                    for _ in range(repeats):
+                        fn(x)
+                    times.append(time.perf_counter() - t0)
+            out[f"batch_{b}"] = round(float(np.median(eager) / np.median(fast)), 3)
+    return out
+
+
 def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: int = 1) -> dict:
-    """Per preset: steps/s of one actor step (g, novelty against 100 and 500 entries, policy) with each part's
-    share, and learner samples/s of one PPO update on a batch of the preset's episode length."""
+    """Per preset: steps/s of one actor step (g as the agent runs it, novelty against 100 and 500 entries, policy)
+    with each part's share; `g_inference_speedup`, eager g's time over the agent's (`nets.InferenceG`) at one view
+    and at an actor's batch (runtime.envs_per_actor), alternating the two; and learner samples/s of one PPO update
+    on a batch of the preset's episode length."""
     import torch
 
     torch.set_num_threads(threads)
@@ -99,11 +121,12 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
         pol = make_policy("explore", cfg, rnet.feat_dim).eval()
         obs = np.random.default_rng(0).integers(0, 255, (e.height, e.width, 3), dtype=np.uint8)
         x = torch.from_numpy(obs)[None]
-        res = {}
+        embed = InferenceG(rnet, cfg.runtime.inference_g)
+        res = {"g_inference_speedup": _g_speedup(rnet, embed, obs, (1, cfg.runtime.envs_per_actor), repeats)}
         for size in (100, 500):
             mem = SceneMemory(rnet, tau=1.0, capacity=max(size, cfg.memory.capacity), obs_shape=obs.shape)
             with torch.no_grad():
-                g = rnet.embed(x)[0]
+                g = embed(x)[0]
                 for t in range(size):  # tau = 1 admits everything: a memory of exactly `size` entries
                     mem.step(g + 0.01 * t, obs, t)
             mfeat, msteps = mem.export()
@@ -112,7 +135,7 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
             with torch.no_grad():
                 for _ in range(repeats):
                     t0 = time.perf_counter()
-                    g = rnet.embed(x)[0]
+                    g = embed(x)[0]
                     t1 = time.perf_counter()
                     mem.reach_probs(g).max()
                     t2 = time.perf_counter()

@@ -22,6 +22,7 @@ import numpy as np
 from selfnav.actors.core import ActorCore
 from selfnav.agent.config import Config, preset as make_preset
 from selfnav.agent.models import build_models, load_arrays
+from selfnav.agent.nets import InferenceG
 from selfnav.learner.core import LearnerCore
 from selfnav.protocol import keys
 from selfnav.protocol.codec import decode, encode
@@ -153,13 +154,14 @@ def train_stage_sps(preset: str, house: str, actors: int) -> dict:
 
 
 def _env_and_g_loop(preset: str, house: str, steps: int, out_q, barrier):
-    """One process: an actor's envs stepped at random and g run on their views, nothing else."""
+    """One process: an actor's envs stepped at random and g run on their views as an actor runs it, nothing else."""
     import torch
 
     torch.set_num_threads(1)
     cfg = make_preset(preset)
     envs = [make_env(house, cfg, max_steps=10**9) for _ in range(cfg.runtime.envs_per_actor)]
     rnet = build_models(cfg)["rnet"].eval()
+    embed = InferenceG(rnet, cfg.runtime.inference_g)
     for i, e in enumerate(envs):
         e.reset(seed=i)
     rng = np.random.default_rng(0)
@@ -168,7 +170,7 @@ def _env_and_g_loop(preset: str, house: str, steps: int, out_q, barrier):
     with torch.no_grad():
         for _ in range(steps):
             views = [e.step(int(rng.integers(0, 3)))[0] for e in envs]
-            rnet.embed(torch.from_numpy(np.stack(views)))
+            embed(torch.from_numpy(np.stack(views)))
     out_q.put(steps * len(envs) / (time.perf_counter() - t))
     for e in envs:
         e.close()

@@ -1,7 +1,9 @@
+import copy
+
 import torch
 
 from selfnav.agent.config import preset
-from selfnav.agent.nets import PolicyCNN, ReachabilityNet, ResNet18, make_policy
+from selfnav.agent.nets import InferenceG, PolicyCNN, ReachabilityNet, ResNet18, make_policy
 
 
 def test_resnet18_is_resnet18():
@@ -191,3 +193,48 @@ def test_recent_views_are_seen_within_their_window_only():
         assert "recent" in str(e)
     else:
         raise AssertionError("a policy that attends to its recent views ran without them")
+
+
+def _rnet_with_bn_stats(seed=0):
+    """A small R whose batch norms hold non-trivial statistics and affine weights (fresh ones are the identity)."""
+    torch.manual_seed(seed)
+    r = ReachabilityNet(0.125, 16)
+    for m in r.modules():
+        if isinstance(m, torch.nn.BatchNorm2d):
+            m.running_mean.normal_()
+            m.running_var.uniform_(0.5, 2.0)
+            m.weight.data.normal_()
+            m.bias.data.normal_()
+    return r.eval()
+
+
+def test_inference_g_equals_eager_g_and_follows_new_weights():
+    r = _rnet_with_bn_stats(0)
+    fast = InferenceG(r)
+    x = torch.randint(0, 255, (3, 32, 32, 3), dtype=torch.uint8, generator=torch.Generator().manual_seed(1))
+    with torch.no_grad():
+        for batch in (x[:1], x):
+            ref = r.embed(batch)
+            got = fast(batch)
+            assert fast._fast is not None  # the optimised copy ran, not a silent fall-back to eager g
+            assert torch.allclose(got, ref, rtol=1e-4, atol=1e-4 * ref.abs().max().item())
+        before = fast(x)
+        r.load_state_dict(_rnet_with_bn_stats(7).state_dict())  # new weights, as an actor's broadcast brings
+        after, ref = fast(x), r.embed(x)
+    assert not torch.allclose(after, before, atol=1e-3)
+    assert torch.allclose(after, ref, rtol=1e-4, atol=1e-4 * ref.abs().max().item())
+
+
+def test_inference_g_is_eager_g_when_training_with_grad_or_disabled():
+    r = _rnet_with_bn_stats(0)
+    x = torch.randint(0, 255, (2, 32, 32, 3), dtype=torch.uint8, generator=torch.Generator().manual_seed(1))
+    with torch.no_grad():
+        assert torch.equal(InferenceG(r, enabled=False)(x), r.embed(x))
+    got = InferenceG(r)(x)  # grad enabled: eager g, so gradients reach g's weights
+    assert got.requires_grad and torch.equal(got, r.embed(x))
+    twin = copy.deepcopy(r).train()
+    r.train()  # batch norm on the batch's statistics: nothing to fold, so eager g
+    with torch.no_grad():
+        fast = InferenceG(r)
+        assert torch.equal(fast(x), twin.embed(x))
+    assert fast._fast is None

@@ -1,10 +1,12 @@
-"""The exploration stage end to end under different splits of the 2 cores (session 9).
+"""The exploration stage end to end under different splits of the 2 cores (session 9), and with eager g (session 35).
 
 `python docs/results/throughput_cpu_h2/bench_stage_arms.py [updates] [arm ...]` (nothing else running) trains the
 exploration stage of the cpu preset on house 2 for `updates` PPO updates (default 25) from the R of
 runs/enc_paper_h2, once per arm, and prints each arm's env steps/s between its 5th and last update (collection and
 PPO together) and the median update time. The arms differ in actors, envs per actor, the learner's torch threads,
-episodes per batch and the OpenMP wait policy; runs go to runs/arms_<name>.
+episodes per batch, the OpenMP wait policy and how actors run g; runs go to runs/arms_<name>. ARMS_INIT and
+ARMS_HOUSE name another checkpoint (its R) and house. Since session 9 `selfnav train` gives the learner 1 thread
+in the PPO stages on 2 cores whatever --threads says (`runs.ppo_threads`), so the t2 arms run as t1 there.
 """
 import json
 import os
@@ -12,27 +14,32 @@ import statistics
 import subprocess
 import sys
 
-ARMS = {  # name: (actors, envs per actor, learner threads, episodes per batch, OMP_WAIT_POLICY)
+ARMS = {  # name: (actors, envs per actor, learner threads, episodes per batch, OMP_WAIT_POLICY[, --set ...])
     "2x2_t2": (2, 2, 2, 4, None),  # the cpu preset as it runs today
     "2x2_t1": (2, 2, 1, 4, None),
     "2x2_t2_passive": (2, 2, 2, 4, "PASSIVE"),
     "1x4_t2": (1, 4, 2, 4, None),
     "1x4_t1": (1, 4, 1, 4, None),
     "2x4_t1_b8": (2, 4, 1, 8, None),
+    "2x2_t1_eager_g": (2, 2, 1, 4, None, "runtime.inference_g=false"),  # g as before session 35
 }
 
 
 def run_arm(name: str, updates: int) -> dict:
-    actors, envs, threads, batch, policy = ARMS[name]
+    actors, envs, threads, batch, policy, *sets = ARMS[name]
+    init = os.environ.get("ARMS_INIT", "runs/enc_paper_h2/checkpoints/final.pt")
+    house = os.environ.get("ARMS_HOUSE", "2")
     out = f"runs/arms_{name}"
     env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
     if policy:
         env["OMP_WAIT_POLICY"] = policy
-    cmd = [sys.executable, "-m", "selfnav", "train", "--preset", "cpu", "--house", "2", "--actors", str(actors),
+    cmd = [sys.executable, "-m", "selfnav", "train", "--preset", "cpu", "--house", house, "--actors", str(actors),
            "--threads", str(threads), "--out", out, "--no-progress",
-           "--init-from", "runs/enc_paper_h2/checkpoints/final.pt", "--init-stage", "explore",
+           "--init-from", init, "--init-stage", "explore",
            "--set", f"stages.explore_updates={updates}", "--set", "stages.navigate_updates=0",
            "--set", f"runtime.envs_per_actor={envs}", "--set", f"ppo.episodes_per_batch={batch}"]
+    for kv in sets:
+        cmd += ["--set", kv]
     subprocess.run(["rm", "-rf", out], check=True)
     subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(os.path.join(out, "metrics.jsonl")) as f:
