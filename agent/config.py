@@ -298,8 +298,8 @@ class RuntimeConfig:
     chunk_len: int = 100
     """Steps per trajectory chunk on the wire."""
     inference_g: bool = True
-    """Actors and evaluations run g through `nets.InferenceG` (a frozen, optimised copy on the CPU: 1.5x eager g at an
-    actor's 2 views, 1.06x the exploration stage end to end; docs/results/throughput_cpu_h2/); false: eager g. The two
+    """Actors and evaluations run g through `nets.InferenceG` (a frozen, optimised copy on the CPU: 1.8x eager g at an
+    actor's 2 views, 1.09x the exploration stage end to end; docs/results/throughput_cpu_h2/); false: eager g. The two
     agree to float rounding, so a view near tau can enter the SMB under one and not the other."""
     checkpoint_every: int = 10
     """Learner checkpoints every this many PPO updates (and at each stage end)."""

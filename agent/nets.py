@@ -105,17 +105,19 @@ class ReachabilityNet(nn.Module):
 class InferenceG:
     """g for acting and evaluating (`AgentStep`, SPTM): on the CPU, a frozen TorchScript copy of rnet's g whose batch
     norms are folded into the convolutions and whose convolutions run on oneDNN with weights packed once
-    (`torch.jit.optimize_for_inference`). At the cpu preset's 64x64 views it ran 1.08x eager g at one view per call
-    and 1.51x at an actor's 2 (`selfnav bench agent` reports the ratios; docs/results/throughput_cpu_h2/). Its
+    (`torch.jit.optimize_for_inference`). At the cpu preset's 64x64 views it ran 1.32x eager g at one view per call
+    and 1.84x at an actor's 2 (`selfnav bench agent` reports the ratios; docs/results/throughput_cpu_h2/). Its
     features equal eager g's to float rounding.
 
-    The copy is rebuilt whenever one of g's tensors changes (their version counters move with load_state_dict and
-    optimiser steps) and is bypassed, for eager g, while rnet is in training mode, off the CPU, or with
+    The copy is rebuilt whenever one of g's tensors changes in place (their version counters move with
+    load_state_dict and optimiser steps; a tensor swapped for another, as `p.data = ...` does, is not seen), and is
+    bypassed, for eager g, while rnet is in training mode, off the CPU, or with
     `enabled=False`; if torch cannot build it, eager g is used from then on, with a warning."""
 
     def __init__(self, rnet: ReachabilityNet, enabled: bool = True):
         self.rnet, self.enabled = rnet, enabled
-        self._key: tuple | None = None
+        self._tensors: list[torch.Tensor] | None = None  # g's parameters and buffers when the copy was made
+        self._versions: list[int] = []  # and their version counters then
         self._fast = None
 
     def __call__(self, x_uint8: torch.Tensor) -> torch.Tensor:
@@ -123,14 +125,13 @@ class InferenceG:
         if (not self.enabled or self.rnet.training or x_uint8.device.type != "cpu" or torch.is_grad_enabled()
                 or len(x_uint8) == 0):
             return self.rnet.embed(x_uint8)
-        key = self._weights_key()
-        if key != self._key:
-            self._fast, self._key = self._build(x_uint8[:1]), key
+        # the version counters of the tensors kept when the copy was made: about 20 us a call, where walking g's
+        # modules for its tensors took about 0.5 ms (2 busy cores)
+        if self._tensors is None or [t._version for t in self._tensors] != self._versions:
+            self._tensors = list(itertools.chain(self.rnet.g.parameters(), self.rnet.g.buffers()))
+            self._versions = [t._version for t in self._tensors]
+            self._fast = self._build(x_uint8[:1])
         return self.rnet.embed(x_uint8) if self._fast is None else self._fast(to_chw(x_uint8))
-
-    def _weights_key(self) -> tuple:
-        g = self.rnet.g
-        return tuple((t.data_ptr(), t._version) for t in itertools.chain(g.parameters(), g.buffers()))
 
     def _build(self, example: torch.Tensor):
         try:
