@@ -111,7 +111,7 @@ class InferenceG:
 
     The copy is rebuilt whenever one of g's tensors changes in place (their version counters move with
     load_state_dict and optimiser steps; a tensor swapped for another, as `p.data = ...` does, is not seen), and is
-    bypassed, for eager g, while rnet is in training mode, off the CPU, or with
+    bypassed, for eager g, while rnet is in training mode, with grad enabled, off the CPU, for an empty batch or with
     `enabled=False`; if torch cannot build it, eager g is used from then on, with a warning."""
 
     def __init__(self, rnet: ReachabilityNet, enabled: bool = True):
