@@ -93,7 +93,8 @@ def _g_speedup(rnet, embed, obs, batches, repeats: int) -> dict:
     with torch.no_grad():
         for b in batches:
             x = torch.from_numpy(np.stack([obs] * b))
-            embed(x), rnet.embed(x)  # warm-up: the optimised copy is built on its first call
+            embed(x)  # warm-up: the optimised copy is built on its first call
+            rnet.embed(x)
             eager, fast = [], []
             for _ in range(5):
                 for fn, times in ((rnet.embed, eager), (embed, fast)):

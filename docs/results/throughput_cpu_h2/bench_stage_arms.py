@@ -15,8 +15,8 @@ import subprocess
 import sys
 
 ARMS = {  # name: (actors, envs per actor, learner threads, episodes per batch, OMP_WAIT_POLICY[, --set ...])
-    "2x2_t2": (2, 2, 2, 4, None),  # the cpu preset as it runs today
-    "2x2_t1": (2, 2, 1, 4, None),
+    "2x2_t2": (2, 2, 2, 4, None),  # the cpu preset as it ran in session 9
+    "2x2_t1": (2, 2, 1, 4, None),  # the cpu preset since session 9 (g optimised since session 35)
     "2x2_t2_passive": (2, 2, 2, 4, "PASSIVE"),
     "1x4_t2": (1, 4, 2, 4, None),
     "1x4_t1": (1, 4, 1, 4, None),
