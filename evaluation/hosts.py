@@ -61,13 +61,37 @@ def calibrate_g(cfg, seconds: float = 5.0, batch: int = 64) -> float:
         torch.set_num_threads(threads)
 
 
+def now() -> str:
+    """The local time as a record's `started` writes it."""
+    return time.strftime("%Y-%m-%d %H:%M:%S")
+
+
 def describe_host(cfg, seconds: float = 5.0) -> dict:
     """This machine's record (FIELDS), its calibration measured now."""
     import torch
 
-    return {"started": time.strftime("%Y-%m-%d %H:%M:%S"), "cpu": cpu_model(), "cores": os.cpu_count() or 0,
+    return {"started": now(), "cpu": cpu_model(), "cores": os.cpu_count() or 0,
             "torch_cpu": torch.backends.cpu.get_cpu_capability(),
             "g_frames_per_s": round(calibrate_g(cfg, seconds), 1)}
+
+
+class HostRecorder:
+    """Appends this machine's record to a house's hosts file each time work on that house starts, stamped with
+    that time; the calibration is measured once per process (the first house), as the machine does not change."""
+
+    def __init__(self, cfg, seconds: float = 5.0, clock=now):
+        self.cfg, self.seconds, self.clock = cfg, seconds, clock
+        self.host: dict | None = None
+
+    def record(self, path: str) -> tuple[dict, bool]:
+        """Append the record, stamped now, to the hosts file at `path`; the record, and whether it was measured
+        by this call (so that the caller logs the machine once)."""
+        measured = self.host is None
+        if measured:
+            self.host = describe_host(self.cfg, self.seconds)
+        rec = {**self.host, "started": self.clock()}
+        add_host(path, rec)
+        return rec, measured
 
 
 def load_hosts(path: str) -> list[dict]:

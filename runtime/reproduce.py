@@ -36,7 +36,7 @@ import os
 
 from selfnav.agent.config import Config, apply_overrides, preset as make_preset
 from selfnav.evaluation.graph_fidelity import graph_report
-from selfnav.evaluation.hosts import HOSTS, add_host, describe_host, load_hosts
+from selfnav.evaluation.hosts import HOSTS, HostRecorder, load_hosts
 from selfnav.evaluation.report import merge_seeds, write_report
 from selfnav.evaluation.sptm import train_sptm_job
 from selfnav.evaluation.timing import PartTimer
@@ -310,7 +310,7 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
     os.makedirs(out, exist_ok=True)
     log, base = _setup(out, preset_name, overrides, quiet)
     all_results, timings, graphs, curves, rnet, hosts = {}, {}, {}, {}, {}, {}
-    host = None
+    recorder = HostRecorder(base)  # one record per house, stamped when its work starts
     for house in houses:
         folder = os.path.join(out, f"house_{house}")
         os.makedirs(folder, exist_ok=True)
@@ -322,11 +322,10 @@ def reproduce(preset_name: str, houses: list, out: str, mode: str = "zenoh", act
         es_path = check_eval_set(folder, base)  # before hours of training, not after
         load_hosts(os.path.join(folder, HOSTS))  # a malformed file is named now, not after hours of training
         if not all(seed_finished(seed_folder(folder, s)) for s in range(seeds)):  # this machine times parts here
-            if host is None:
-                host = describe_host(base)
+            host, measured = recorder.record(os.path.join(folder, HOSTS))
+            if measured:
                 log(f"host: {host['cpu']}, {host['cores']} cores, torch {host['torch_cpu']}, g "
                     f"{host['g_frames_per_s']:.0f} frames/s forward and backward on one thread")
-            add_host(os.path.join(folder, HOSTS), host)
         per_seed = []
         for seed in range(seeds):
             sf = seed_folder(folder, seed)

@@ -6,7 +6,9 @@ import pytest
 import torch
 
 from selfnav.agent.config import preset
-from selfnav.evaluation.hosts import FIELDS, add_host, calibrate_g, describe_host, load_hosts, merge_hosts
+from selfnav.evaluation import hosts as hosts_mod
+from selfnav.evaluation.hosts import (FIELDS, HostRecorder, add_host, calibrate_g, describe_host, load_hosts,
+                                      merge_hosts)
 
 
 def _record(started, speed=100.0):
@@ -39,6 +41,23 @@ def test_hosts_files_append_merge_and_name_a_malformed_one(tmp_path):
             load_hosts(path)
         assert "hosts.json" in str(e.value)
         assert (tmp_path / "hosts.json").read_text() == bad  # left as it was
+
+
+def test_each_house_gets_a_record_stamped_when_its_work_starts_and_the_machine_is_measured_once(tmp_path,
+                                                                                                monkeypatch):
+    calls = []
+    monkeypatch.setattr(hosts_mod, "calibrate_g", lambda cfg, seconds: calls.append(seconds) or 500.0)
+    times = iter(["2026-12-22 12:41:00", "2026-12-22 14:28:00", "2026-12-22 15:34:00"])
+    rec = HostRecorder(preset("tiny"), seconds=0.1, clock=lambda: next(times))
+    a, b = str(tmp_path / "a.json"), str(tmp_path / "b.json")
+    first, measured = rec.record(a)
+    assert measured and first["started"] == "2026-12-22 12:41:00" and first["g_frames_per_s"] == 500.0
+    second, measured = rec.record(b)  # the next house, hours later in the same process
+    assert not measured and second["started"] == "2026-12-22 14:28:00" and calls == [0.1]
+    assert {k: v for k, v in second.items() if k != "started"} == {k: v for k, v in first.items() if k != "started"}
+    rec.record(a)  # work on the first house starts again: a second record beside the first
+    assert [r["started"] for r in load_hosts(a)] == ["2026-12-22 12:41:00", "2026-12-22 15:34:00"]
+    assert [r["started"] for r in load_hosts(b)] == ["2026-12-22 14:28:00"]
 
 
 def test_the_report_lists_the_hosts_of_each_house(tmp_path):
