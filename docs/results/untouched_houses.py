@@ -1,0 +1,64 @@
+"""Every untouched house of the cpu reproductions side by side, and the paper's claims over all of them.
+
+    .venv/bin/python docs/results/untouched_houses.py [report.json ...]
+
+Reads each reproduction's report.json (by default houses 7-8, 9-10 and 12-13) and prints, per house, each method's
+mean SPL over its finished seeds, then the claims over the houses: each house weighs the same, and the error of a
+ratio of means is the spread between houses (a house is the unit that was not tuned on), by the delta method.
+The reproductions differ in R's training (6, 9, then 12 epochs with a decaying rate); the navigation stage is
+the same in all three. A house with fewer finished seeds is listed with its count.
+"""
+import json
+import math
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).parent
+DEFAULT = [HERE / d / "report.json" for d in ("repro_cpu2_h78", "repro_cpu3_h910", "repro_cpu4_h1213")]
+METHODS = ("random", "goal_blind", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
+CLAIMS = (("supervised_nav", "random", 1.5), ("ours_sparse", "random", 1.5),
+          ("ours_dense", "ours_sparse", 1.0), ("ours_dense", "random", 2.0),
+          ("ours_dense", "goal_blind", 1.0))  # not a target: does the navigator use its goal at all?
+
+
+def house_means(paths):
+    """{house: {method: [spl of each seed]}} over every report, in the order given."""
+    houses = {}
+    for path in paths:
+        for house, methods in json.loads(Path(path).read_text())["per_seed"].items():
+            houses[house] = {m: [row["spl"] for row in methods[m] if row["spl"] is not None] for m in METHODS}
+    return houses
+
+
+def ratio_over_houses(houses, num, den):
+    """Ratio of house-weighted means and its standard error with houses as the sampling unit."""
+    a = [sum(h[num]) / len(h[num]) for h in houses.values()]
+    b = [sum(h[den]) / len(h[den]) for h in houses.values()]
+    n = len(a)
+    ma, mb = sum(a) / n, sum(b) / n
+    ratio = ma / mb
+    if n < 2:
+        return ratio, float("nan")
+    # delta method: var(ma/mb) ~ (var_a - 2 r cov + r^2 var_b) / (n mb^2)
+    va = sum((x - ma) ** 2 for x in a) / (n - 1)
+    vb = sum((y - mb) ** 2 for y in b) / (n - 1)
+    cov = sum((x - ma) * (y - mb) for x, y in zip(a, b)) / (n - 1)
+    var = (va - 2 * ratio * cov + ratio ** 2 * vb) / (n * mb ** 2)
+    return ratio, math.sqrt(max(var, 0.0))
+
+
+def main(paths) -> None:
+    houses = house_means(paths)
+    print("house  seeds  " + "  ".join(f"{m:>14s}" for m in METHODS))
+    for house, h in houses.items():
+        seeds = len(h["ours_dense"])
+        print(f"{house:>5s}  {seeds:5d}  " + "  ".join(f"{100 * sum(h[m]) / len(h[m]):14.1f}" for m in METHODS))
+    print(f"\nover {len(houses)} houses, each weighing the same (error: spread between houses):")
+    for num, den, goal in CLAIMS:
+        ratio, se = ratio_over_houses(houses, num, den)
+        margin = (ratio - goal) / se if se == se and se > 0 else float("nan")
+        print(f"  {num} / {den}: {ratio:.2f}x ± {se:.2f} (against {goal:g}x: {margin:+.1f} SE)")
+
+
+if __name__ == "__main__":
+    main([Path(p) for p in sys.argv[1:]] or DEFAULT)
