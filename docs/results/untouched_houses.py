@@ -18,7 +18,10 @@ DEFAULT = [HERE / d / "report.json" for d in ("repro_cpu2_h78", "repro_cpu3_h910
 METHODS = ("random", "goal_blind", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
 CLAIMS = (("supervised_nav", "random", 1.5), ("ours_sparse", "random", 1.5),
           ("ours_dense", "ours_sparse", 1.0), ("ours_dense", "random", 2.0),
-          ("ours_dense", "goal_blind", 1.0))  # not a target: does the navigator use its goal at all?
+          # the paper's ordering, one step at a time, then two that are not targets
+          ("ours_sparse", "supervised_nav", 1.0), ("supervised_nav", "sptm", 1.0), ("sptm", "random", 1.0),
+          ("ours_dense", "supervised_nav", 1.0),
+          ("ours_dense", "goal_blind", 1.0))  # does the navigator use its goal at all?
 
 
 def house_means(paths):
