@@ -65,6 +65,22 @@ def margin_se(a, b, se_a, se_b, k: float = 1.0) -> float | None:
     return None if se == 0 else (a - k * b) / se
 
 
+def paired_ratio_se(a, b) -> tuple[float, float]:
+    """mean(a) / mean(b) over paired units (e.g. houses) and its standard error by the delta method.
+
+    var(r) ~ (var_a - 2 r cov_ab + r^2 var_b) / (n mean(b)^2); the error is nan for fewer than 2 units.
+    """
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.shape != b.shape or a.ndim != 1 or len(a) == 0:
+        raise ValueError(f"paired_ratio_se needs two equal-length 1-d samples, got shapes {a.shape} and {b.shape}")
+    ratio = float(a.mean() / b.mean())
+    if len(a) < 2:
+        return ratio, float("nan")
+    cov = np.cov(a, b)  # (n - 1) denominators
+    var = (cov[0, 0] - 2 * ratio * cov[0, 1] + ratio ** 2 * cov[1, 1]) / (len(a) * b.mean() ** 2)
+    return ratio, float(np.sqrt(max(var, 0.0)))
+
+
 def breakdown(success, shortest, walked, buckets=DISTANCE_BUCKETS) -> list[dict]:
     """Success and SPL per bucket of start-goal shortest distance, with the histogram count."""
     s, l, d = np.asarray(success, bool), np.asarray(shortest, float), np.asarray(walked, float)

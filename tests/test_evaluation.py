@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from selfnav.evaluation.episodes import explore_episode, navigation_eval, pursue_goal
-from selfnav.evaluation.metrics import breakdown, spl, success_rate
+from selfnav.evaluation.metrics import breakdown, paired_ratio_se, spl, success_rate
 from selfnav.sim.evalset import EvalSet, make_eval_set
 from selfnav.sim.geometry import AgentState
 
@@ -163,6 +163,20 @@ def test_sptm_samples_its_action_from_the_locomotion_distribution():
     agent.loco = lambda x, w: torch.tensor([[2.0, 0.0, 0.0]])  # forward with probability e^2 / (e^2 + 2) = 0.79
     acts = np.array([agent.act(frames[20], 20 + t, goal_view=frames[3]) for t in range(400)])
     assert 0.72 < (acts == 0).mean() < 0.86 and set(acts) == {0, 1, 2}
+
+
+def test_paired_ratio_se_by_hand():
+    # a proportional to b: the ratio is exact and has no error
+    assert paired_ratio_se([2.0, 4.0, 6.0], [1.0, 2.0, 3.0]) == pytest.approx((2.0, 0.0))
+    # b constant: the error is a's standard error over b
+    r, se = paired_ratio_se([1.0, 2.0, 3.0], [2.0, 2.0, 2.0])
+    assert r == pytest.approx(1.0) and se == pytest.approx(np.std([1, 2, 3], ddof=1) / math.sqrt(3) / 2.0)
+    # by hand: a = (1, 3), b = (1, 2): r = 4/3, var_a 2, var_b 0.5, cov 1 -> var = (2 - 8/3 + 8/9) / (2 * 2.25)
+    r, se = paired_ratio_se([1.0, 3.0], [1.0, 2.0])
+    assert r == pytest.approx(4 / 3) and se == pytest.approx(math.sqrt((2 - 8 / 3 + 8 / 9) / 4.5))
+    assert math.isnan(paired_ratio_se([1.0], [2.0])[1])
+    with pytest.raises(ValueError, match="equal-length"):
+        paired_ratio_se([1.0, 2.0], [1.0])
 
 
 def test_standard_error_hand_made():

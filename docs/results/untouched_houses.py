@@ -9,9 +9,10 @@ The reproductions differ in R's training (6, 9, then 12 epochs with a decaying r
 the same in all three. A house with fewer finished seeds is listed with its count.
 """
 import json
-import math
 import sys
 from pathlib import Path
+
+from selfnav.evaluation.metrics import paired_ratio_se
 
 HERE = Path(__file__).parent
 DEFAULT = [HERE / d / "report.json" for d in ("repro_cpu2_h78", "repro_cpu3_h910", "repro_cpu4_h1213")]
@@ -35,19 +36,8 @@ def house_means(paths):
 
 def ratio_over_houses(houses, num, den):
     """Ratio of house-weighted means and its standard error with houses as the sampling unit."""
-    a = [sum(h[num]) / len(h[num]) for h in houses.values()]
-    b = [sum(h[den]) / len(h[den]) for h in houses.values()]
-    n = len(a)
-    ma, mb = sum(a) / n, sum(b) / n
-    ratio = ma / mb
-    if n < 2:
-        return ratio, float("nan")
-    # delta method: var(ma/mb) ~ (var_a - 2 r cov + r^2 var_b) / (n mb^2)
-    va = sum((x - ma) ** 2 for x in a) / (n - 1)
-    vb = sum((y - mb) ** 2 for y in b) / (n - 1)
-    cov = sum((x - ma) * (y - mb) for x, y in zip(a, b)) / (n - 1)
-    var = (va - 2 * ratio * cov + ratio ** 2 * vb) / (n * mb ** 2)
-    return ratio, math.sqrt(max(var, 0.0))
+    return paired_ratio_se([sum(h[num]) / len(h[num]) for h in houses.values()],
+                           [sum(h[den]) / len(h[den]) for h in houses.values()])
 
 
 def main(paths) -> None:
