@@ -19,14 +19,14 @@ DEFAULT = [HERE / d / "report.json" for d in ("repro_cpu2_h78", "repro_cpu3_h910
 METHODS = ("random", "goal_blind", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
 CLAIMS = (("supervised_nav", "random", 1.5), ("ours_sparse", "random", 1.5),
           ("ours_dense", "ours_sparse", 1.0), ("ours_dense", "random", 2.0),
-          # the paper's ordering, one step at a time, then two that are not targets
+          # not targets: the paper's ordering one step at a time, and Ours-dense against two more
           ("ours_sparse", "supervised_nav", 1.0), ("supervised_nav", "sptm", 1.0), ("sptm", "random", 1.0),
           ("ours_dense", "supervised_nav", 1.0),
           ("ours_dense", "goal_blind", 1.0))  # does the navigator use its goal at all?
 
 
-def house_means(paths):
-    """{house: {method: [spl of each seed]}} over every report, in the order given."""
+def house_seeds(paths):
+    """{house: {method: [spl of each finished seed]}} over every report, in the order given."""
     houses = {}
     for path in paths:
         for house, methods in json.loads(Path(path).read_text())["per_seed"].items():
@@ -34,22 +34,19 @@ def house_means(paths):
     return houses
 
 
-def ratio_over_houses(houses, num, den):
-    """Ratio of house-weighted means and its standard error with houses as the sampling unit."""
-    return paired_ratio_se([sum(h[num]) / len(h[num]) for h in houses.values()],
-                           [sum(h[den]) / len(h[den]) for h in houses.values()])
+def mean(xs):
+    return sum(xs) / len(xs)
 
 
 def main(paths) -> None:
-    houses = house_means(paths)
+    houses = house_seeds(paths)
     print("house  seeds  " + "  ".join(f"{m:>14s}" for m in METHODS))
     for house, h in houses.items():
-        seeds = len(h["ours_dense"])
-        print(f"{house:>5s}  {seeds:5d}  " + "  ".join(f"{100 * sum(h[m]) / len(h[m]):14.1f}" for m in METHODS))
+        print(f"{house:>5s}  {len(h['ours_dense']):5d}  " + "  ".join(f"{100 * mean(h[m]):14.1f}" for m in METHODS))
     print(f"\nover {len(houses)} houses, each weighing the same (error: spread between houses):")
     for num, den, goal in CLAIMS:
-        ratio, se = ratio_over_houses(houses, num, den)
-        margin = (ratio - goal) / se if se == se and se > 0 else float("nan")
+        ratio, se = paired_ratio_se([mean(h[num]) for h in houses.values()], [mean(h[den]) for h in houses.values()])
+        margin = (ratio - goal) / se if se > 0 else float("nan")  # nan > 0 is False
         print(f"  {num} / {den}: {ratio:.2f}x ± {se:.2f} (against {goal:g}x: {margin:+.1f} SE)")
 
 
