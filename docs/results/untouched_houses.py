@@ -5,8 +5,9 @@
 Reads each reproduction's report.json (by default houses 7-8, 9-10 and 12-13) and prints, per house, each method's
 mean SPL over its finished seeds, then the claims over the houses: each house weighs the same, and the error of a
 ratio of means is the spread between houses (a house is the unit that was not tuned on), by the delta method.
-The reproductions differ in R's training (6, 9, then 12 epochs with a decaying rate); the navigation stage is
-the same in all three. A house with fewer finished seeds is listed with its count.
+The reproductions differ in R's training (6, 9, then 12 epochs with a decaying rate); their navigation settings
+are the same (the ours_dense config.json files differ only there and in knobs added later, present at their off
+defaults). A house with fewer finished seeds is listed with its count.
 """
 import json
 import sys
