@@ -3,7 +3,8 @@
 - stage-1 collection: env steps/s received by a learner that only receives, in debug mode and with 1 and 2 actor
   processes over Zenoh on loopback;
 - the exploration and navigation stages end to end (collection and PPO together), from a `selfnav train` run's
-  metrics, and each over what the env and g alone allow on the same cores (2 processes that only step and embed);
+  metrics, each over what the env alone and the env and g alone allow on the same cores (2 processes that only
+  step, or step and embed; issue 12's target is 0.45 of the env alone);
 - weight broadcast latency: encode, publish, receive, decode and load the exploration policy's weights.
 """
 
@@ -153,15 +154,15 @@ def train_stage_sps(preset: str, house: str, actors: int) -> dict:
     return stage_sps(rows)
 
 
-def _env_and_g_loop(preset: str, house: str, steps: int, out_q, barrier):
-    """One process: an actor's envs stepped at random and g run on their views as an actor runs it, nothing else."""
+def _env_and_g_loop(preset: str, house: str, steps: int, with_g: bool, out_q, barrier):
+    """One process: an actor's envs stepped at random and, with_g, g run on their views as an actor runs it; nothing
+    else."""
     import torch
 
     torch.set_num_threads(1)
     cfg = make_preset(preset)
     envs = [make_env(house, cfg, max_steps=10**9) for _ in range(cfg.runtime.envs_per_actor)]
-    rnet = build_models(cfg)["rnet"].eval()
-    embed = InferenceG(rnet, cfg.runtime.inference_g)
+    embed = InferenceG(build_models(cfg)["rnet"].eval(), cfg.runtime.inference_g) if with_g else None
     for i, e in enumerate(envs):
         e.reset(seed=i)
     rng = np.random.default_rng(0)
@@ -170,18 +171,20 @@ def _env_and_g_loop(preset: str, house: str, steps: int, out_q, barrier):
     with torch.no_grad():
         for _ in range(steps):
             views = [e.step(int(rng.integers(0, 3)))[0] for e in envs]
-            embed(torch.from_numpy(np.stack(views)))
+            if embed is not None:
+                embed(torch.from_numpy(np.stack(views)))
     out_q.put(steps * len(envs) / (time.perf_counter() - t))
     for e in envs:
         e.close()
 
 
-def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300) -> float:
+def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, with_g: bool = True) -> float:
     """What the env and g alone allow: the summed steps/s of `procs` processes that only step envs and run g (the
-    pipeline's floor of work per step), on the same cores as a training run."""
+    pipeline's floor of work per step), on the same cores as a training run; with_g=False, the env alone (issue
+    12's throughput target is a fraction of that)."""
     ctx = mp.get_context("spawn")
     q, barrier = ctx.Queue(), ctx.Barrier(procs)
-    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, q, barrier)) for _ in range(procs)]
+    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, with_g, q, barrier)) for _ in range(procs)]
     for p in ps:
         p.start()
     total = sum(q.get(timeout=600) for _ in ps)
@@ -205,9 +208,12 @@ def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, 
            "zenoh_one_actor_over_debug": round(one / debug, 3), "two_actors_over_one": round(two / one, 3),
            "weight_broadcast": broadcast_latency(make_preset(preset))}
     if train:
+        env_only = env_and_g_sps(preset, house, with_g=False)
         floor = env_and_g_sps(preset, house)
         stages = train_stage_sps(preset, house, 2)
+        out["env_steps_per_s"] = round(env_only, 1)
         out["env_and_g_steps_per_s"] = round(floor, 1)
         out["stages"] = stages
+        out["stage_over_env"] = {k: round(v["steps_per_s"] / env_only, 3) for k, v in stages.items()}
         out["stage_over_env_and_g"] = {k: round(v["steps_per_s"] / floor, 3) for k, v in stages.items()}
     return out

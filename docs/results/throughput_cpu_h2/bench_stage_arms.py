@@ -21,6 +21,7 @@ ARMS = {  # name: (actors, envs per actor, learner threads, episodes per batch, 
     "1x4_t2": (1, 4, 2, 4, None),
     "1x4_t1": (1, 4, 1, 4, None),
     "2x4_t1_b8": (2, 4, 1, 8, None),
+    "2x4_t1_b4": (2, 4, 1, 4, None),  # session 39: the preset's batches, 8 episodes in flight instead of 4
     "2x2_t1_eager_g": (2, 2, 1, 4, None, "runtime.inference_g=false"),  # g as before session 35
 }
 
@@ -49,7 +50,9 @@ def run_arm(name: str, updates: int) -> dict:
             "episodes_per_batch": batch, "omp_wait_policy": policy or "unset", "updates": len(rows),
             "steps_per_s": round((b["env_steps"] - a["env_steps"]) / (b["time"] - a["time"]), 1),
             "update_s_median": round(statistics.median(r["time/update_s"] for r in rows[4:]), 2),
-            "policy_lag_mean": round(statistics.mean(r["policy_lag"] for r in rows[4:]), 2)}
+            "policy_lag_mean": round(statistics.mean(r["policy_lag"] for r in rows[4:]), 2),
+            "stale_fraction": round(sum(r["stale_steps"] for r in rows[4:])
+                                    / max(1, sum(r["stale_steps"] + r["batch_steps"] for r in rows[4:])), 3)}
 
 
 def main() -> None:
