@@ -150,21 +150,38 @@ class InferenceG:
 
 class PolicyCNN(nn.Module):
     """The policy CNN (a network other than g): 3 conv layers, kernels [9, 7, 5], strides [5, 4, 3], channels
-    [32, 64, 128]. Layers whose input is smaller than the kernel are padded, so small presets' images fit."""
+    [32, 64, 128]. Layers whose input is smaller than the kernel are padded, so small presets' images fit.
+
+    A padded layer with one output position (at 64x64 the last: a 5x5 kernel over a 2x2 map padded to 6x6) is
+    computed as a matrix product of the real input with the part of the kernel that covers it: the same sums without
+    the padding's zeros. oneDNN's backward of that convolution took 31 ms per 300 views against 15 ms through the
+    whole padded window, and a PPO update runs it 16 times (docs/results/throughput_cpu_h2/)."""
 
     def __init__(self, height: int, width: int, channels=(32, 64, 128), kernels=(9, 7, 5), strides=(5, 4, 3)):
         super().__init__()
         layers, cin, h, w = [], 3, height, width
+        self._single = {}  # index in self.net of a padded conv with one output position: (its input's h, w)
         for c, k, s in zip(channels, kernels, strides):
             pad = max(0, math.ceil((k - min(h, w)) / 2))
+            oh, ow = (h + 2 * pad - k) // s + 1, (w + 2 * pad - k) // s + 1
+            if pad and oh == ow == 1 and pad + max(h, w) <= k:  # the one window holds the whole real input
+                self._single[len(layers)] = (h, w)
             layers += [nn.Conv2d(cin, c, k, s, pad), nn.ReLU()]
-            h, w = (h + 2 * pad - k) // s + 1, (w + 2 * pad - k) // s + 1
-            cin = c
+            h, w, cin = oh, ow, c
         self.net = nn.Sequential(*layers, nn.Flatten())
         self.out_dim = cin * h * w
 
     def forward(self, x_uint8):
-        return self.net(to_chw(x_uint8))
+        x = to_chw(x_uint8)
+        for i, layer in enumerate(self.net):
+            if i in self._single:
+                h, w = self._single[i]
+                p = layer.padding[0]
+                kernel = layer.weight[:, :, p:p + h, p:p + w]  # the taps that fall on the real input
+                x = torch.addmm(layer.bias, x.flatten(1), kernel.flatten(1).t())[:, :, None, None]
+            else:
+                x = layer(x)
+        return x
 
 
 class MemoryTransformer(nn.Module):

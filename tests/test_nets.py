@@ -3,7 +3,7 @@ import copy
 import torch
 
 from selfnav.agent.config import preset
-from selfnav.agent.nets import InferenceG, PolicyCNN, ReachabilityNet, ResNet18, make_policy
+from selfnav.agent.nets import InferenceG, PolicyCNN, ReachabilityNet, ResNet18, make_policy, to_chw
 
 
 def test_resnet18_is_resnet18():
@@ -26,6 +26,25 @@ def test_split_first_layer_equals_concatenated_mlp():
 def test_policy_cnn_shapes():
     assert PolicyCNN(120, 160).out_dim == 128  # the paper's CNN reduces 160x120 to 128 x 1 x 1
     assert PolicyCNN(64, 64).out_dim > 0 and PolicyCNN(32, 32).out_dim > 0
+
+
+def test_policy_cnn_computes_its_padded_one_position_layer_as_the_convolution_does():
+    """At 64x64 the last layer's 5x5 kernel sees a 2x2 map padded to 6x6; PolicyCNN computes it as a product with the
+    kernel's taps on the real input. Output and every gradient match the padded convolution run as nn.Conv2d."""
+    torch.manual_seed(0)
+    cnn = PolicyCNN(64, 64)
+    assert cnn._single == {4: (2, 2)}  # the third conv, on a 2x2 map
+    assert PolicyCNN(120, 160)._single == {}  # the paper's 160x120: no padding, the plain convolutions
+    x = torch.randint(0, 255, (6, 64, 64, 3), dtype=torch.uint8)
+    fast = cnn(x)
+    ref = cnn.net(to_chw(x))  # nn.Sequential calls each Conv2d itself, padding included
+    assert fast.shape == ref.shape == (6, cnn.out_dim)
+    assert torch.allclose(fast, ref, atol=1e-5)
+    up = torch.randn_like(ref)
+    g_fast = torch.autograd.grad(fast, list(cnn.parameters()), up)
+    g_ref = torch.autograd.grad(ref, list(cnn.parameters()), up)
+    for a, b in zip(g_fast, g_ref):
+        assert torch.allclose(a, b, atol=1e-4, rtol=1e-4)
 
 
 def _episode(cfg, T=12, J=5, D=16, seed=0):
