@@ -154,8 +154,9 @@ class PolicyCNN(nn.Module):
 
     A padded layer with one output position (at 64x64 the last: a 5x5 kernel over a 2x2 map padded to 6x6) is
     computed as a matrix product of the real input with the part of the kernel that covers it: the same sums without
-    the padding's zeros. oneDNN's backward of that convolution took 31 ms per 300 views against 15 ms through the
-    whole padded window, and a PPO update runs it 16 times (docs/results/throughput_cpu_h2/)."""
+    the padding's zeros. As a convolution (oneDNN) its forward and backward took 31 ms per 300 views for the 4 of its
+    25 taps that see the view, against 47 ms for the first layer; as the product, one cpu-preset PPO update alone ran
+    1.3x faster (docs/results/throughput_cpu_h2/, session 39)."""
 
     def __init__(self, height: int, width: int, channels=(32, 64, 128), kernels=(9, 7, 5), strides=(5, 4, 3)):
         super().__init__()
