@@ -106,6 +106,21 @@ def _g_speedup(rnet, embed, obs, batches, repeats: int) -> dict:
     return out
 
 
+def synthetic_ppo_batch(cfg, E: int, T: int, J: int, feat_dim: int, generator=None) -> dict:
+    """An exploration PPO batch of cfg's view size for timing: E episodes of T steps with random views, actions and
+    rewards, and J SMB entries per episode spread evenly over the steps (learner.ppo's batch layout)."""
+    import torch
+
+    e = cfg.env
+    return {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8, generator=generator),
+            "actions": torch.randint(0, 3, (E, T), generator=generator), "logp": torch.full((E, T), -1.0986),
+            "values": torch.zeros(E, T), "rewards": torch.rand(E, T, generator=generator),
+            "dones": torch.zeros(E, T, dtype=torch.bool), "valid": torch.ones(E, T, dtype=torch.bool),
+            "t": torch.arange(T).repeat(E, 1), "last_value": torch.zeros(E),
+            "mem": torch.randn(E, J, feat_dim, generator=generator),
+            "mem_step": (torch.arange(J) * max(1, T // J)).repeat(E, 1)}
+
+
 def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: int = 1) -> dict:
     """Per preset: steps/s of one actor step (g as the agent runs it, novelty against 100 and 500 entries, policy)
     with each part's share; `g_inference_speedup`, eager g's time over the agent's (`nets.InferenceG`) at one view
@@ -147,14 +162,8 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
             res[f"memory_{size}"] = {"actor_steps_per_s": round(repeats / total, 1),
                                      "share_g": round(tg / total, 3), "share_novelty": round(tn / total, 3),
                                      "share_policy": round(tp / total, 3)}
-        T = min(cfg.ppo.episode_len, 100)
-        E = 2
-        batch = {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8),
-                 "actions": torch.randint(0, 3, (E, T)), "logp": torch.full((E, T), -1.0986),
-                 "values": torch.zeros(E, T), "rewards": torch.rand(E, T), "dones": torch.zeros(E, T, dtype=torch.bool),
-                 "valid": torch.ones(E, T, dtype=torch.bool), "t": torch.arange(T).repeat(E, 1),
-                 "last_value": torch.zeros(E), "mem": torch.randn(E, 100, rnet.feat_dim),
-                 "mem_step": torch.arange(100).repeat(E, 1)}
+        E, T = 2, min(cfg.ppo.episode_len, 100)
+        batch = synthetic_ppo_batch(cfg, E, T, 100, rnet.feat_dim)
         pc = cfg.ppo
         pc.epochs, pc.minibatches = 1, 1
         opt, sched = make_optimizer(pol.parameters(), pc)

@@ -9,6 +9,7 @@ prints one JSON line per round: the summed steps/s of 2 processes that only step
 import json
 import sys
 
+from selfnav.agent.config import preset
 from selfnav.runtime.bench_system import env_and_g_sps
 
 
@@ -18,7 +19,7 @@ def main() -> None:
     for _ in range(int(sys.argv[3]) if len(sys.argv) > 3 else 2):
         env = env_and_g_sps("cpu", house, steps=steps, with_g=False)
         both = env_and_g_sps("cpu", house, steps=steps)
-        print(json.dumps({"house": house, "steps_per_process": steps * 2, "env_steps_per_s": round(env, 1),
+        print(json.dumps({"house": house, "steps_per_process": steps * preset("cpu").runtime.envs_per_actor, "env_steps_per_s": round(env, 1),
                           "env_and_g_steps_per_s": round(both, 1)}), flush=True)
 
 

@@ -17,6 +17,7 @@ from selfnav.agent.config import preset
 from selfnav.agent.models import make_policy
 from selfnav.agent.nets import ReachabilityNet
 from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
+from selfnav.runtime.bench import synthetic_ppo_batch
 
 
 def main() -> None:
@@ -24,17 +25,10 @@ def main() -> None:
     J = int(sys.argv[2]) if len(sys.argv) > 2 else 60
     torch.set_num_threads(1)
     cfg = preset("cpu")
-    e = cfg.env
     rnet = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden).eval()
     pol = make_policy("explore", cfg, rnet.feat_dim)
     E, T = cfg.ppo.episodes_per_batch, cfg.ppo.episode_len
-    g = torch.Generator().manual_seed(0)
-    batch = {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8, generator=g),
-             "actions": torch.randint(0, 3, (E, T), generator=g), "logp": torch.full((E, T), -1.0986),
-             "values": torch.zeros(E, T), "rewards": torch.rand(E, T, generator=g),
-             "dones": torch.zeros(E, T, dtype=torch.bool), "valid": torch.ones(E, T, dtype=torch.bool),
-             "t": torch.arange(T).repeat(E, 1), "last_value": torch.zeros(E),
-             "mem": torch.randn(E, J, rnet.feat_dim, generator=g), "mem_step": (torch.arange(J) * (T // J)).repeat(E, 1)}
+    batch = synthetic_ppo_batch(cfg, E, T, J, rnet.feat_dim, torch.Generator().manual_seed(0))
     opt, sched = make_optimizer(pol.parameters(), cfg.ppo)
     times = []
     for i in range(updates + 1):
