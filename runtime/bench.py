@@ -106,19 +106,25 @@ def _g_speedup(rnet, embed, obs, batches, repeats: int) -> dict:
     return out
 
 
-def synthetic_ppo_batch(cfg, E: int, T: int, J: int, feat_dim: int, generator=None) -> dict:
-    """An exploration PPO batch of cfg's view size for timing: E episodes of T steps with random views, actions and
-    rewards, and J SMB entries per episode spread evenly over the steps (learner.ppo's batch layout)."""
+def synthetic_ppo_batch(cfg, E: int, T: int, J: int, feat_dim: int, generator=None, goals: int = 0) -> dict:
+    """A PPO batch of cfg's view size for timing: E episodes of T steps with random views, actions and rewards, and J
+    SMB entries per episode spread evenly over the steps (learner.ppo's batch layout); with goals > 0, a navigation
+    batch whose episodes each pursue that many goal views in turn."""
     import torch
 
     e = cfg.env
-    return {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8, generator=generator),
+    batch = {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8, generator=generator),
             "actions": torch.randint(0, 3, (E, T), generator=generator), "logp": torch.full((E, T), -1.0986),
             "values": torch.zeros(E, T), "rewards": torch.rand(E, T, generator=generator),
             "dones": torch.zeros(E, T, dtype=torch.bool), "valid": torch.ones(E, T, dtype=torch.bool),
             "t": torch.arange(T).repeat(E, 1), "last_value": torch.zeros(E),
             "mem": torch.randn(E, J, feat_dim, generator=generator),
             "mem_step": (torch.arange(J) * max(1, T // J)).repeat(E, 1)}
+    if goals:
+        batch["goal_images"] = torch.randint(0, 255, (E, goals, e.height, e.width, 3), dtype=torch.uint8,
+                                             generator=generator)
+        batch["goal_id"] = (torch.arange(T) * goals // T).repeat(E, 1)
+    return batch
 
 
 def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: int = 1) -> dict:
