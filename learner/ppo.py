@@ -75,7 +75,9 @@ def make_optimizer(params, cfg) -> tuple[torch.optim.Optimizer, torch.optim.lr_s
 
 
 def _select(batch: dict, idx: torch.Tensor) -> dict:
-    return {k: v[idx] for k, v in batch.items() if isinstance(v, torch.Tensor) and v.dim() > 0}
+    """The episodes idx (a 1-D index) of every batched tensor. index_select, not v[idx]: on the uint8 views
+    [E, T, H, W, 3] advanced indexing took 34 ms per minibatch of 2 cpu-preset episodes, index_select 3.8 ms."""
+    return {k: v.index_select(0, idx) for k, v in batch.items() if isinstance(v, torch.Tensor) and v.dim() > 0}
 
 
 def policy_forward(policy: nn.Module, mb: dict, with_distance: bool = False):
