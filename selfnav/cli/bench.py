@@ -112,7 +112,8 @@ def add_commands(sub) -> None:
     bd.add_argument("--json", action="store_true")
     bd.set_defaults(fn=cmd_bench_dashboard)
     bs = bench.add_parser("system", help="collection steps/s (debug, 1 and 2 Zenoh actors), exploration and "
-                          "navigation stage steps/s over the env alone and over the env and g, weight broadcast latency")
+                          "navigation stage steps/s over the env alone and over the env and g, weight broadcast "
+                          "latency")
     bs.add_argument("--preset", default="quick", choices=PRESETS)
     bs.add_argument("--house", default="0")
     bs.add_argument("--window", type=float, default=20.0, help="seconds measured per setting (default 20)")

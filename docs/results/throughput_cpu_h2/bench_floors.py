@@ -16,10 +16,11 @@ from selfnav.runtime.bench_system import env_and_g_sps
 def main() -> None:
     house = sys.argv[1] if len(sys.argv) > 1 else "2"
     steps = int(sys.argv[2]) if len(sys.argv) > 2 else 600
+    per_process = steps * preset("cpu").runtime.envs_per_actor  # each process steps an actor's envs
     for _ in range(int(sys.argv[3]) if len(sys.argv) > 3 else 2):
         env = env_and_g_sps("cpu", house, steps=steps, with_g=False)
         both = env_and_g_sps("cpu", house, steps=steps)
-        print(json.dumps({"house": house, "steps_per_process": steps * preset("cpu").runtime.envs_per_actor, "env_steps_per_s": round(env, 1),
+        print(json.dumps({"house": house, "steps_per_process": per_process, "env_steps_per_s": round(env, 1),
                           "env_and_g_steps_per_s": round(both, 1)}), flush=True)
 
 

@@ -40,7 +40,8 @@ def main() -> None:
         ppo_update(pol, opt, sched, batch, pc, moments=RunningMoments())
         if i:
             times.append(time.perf_counter() - t0)
-    print(json.dumps({"stage": stage, "steps": E * T, "memory_entries": J, "epochs": pc.epochs, "minibatches": pc.minibatches,
+    print(json.dumps({"stage": stage, "steps": E * T, "memory_entries": J, "epochs": pc.epochs,
+                      "minibatches": pc.minibatches,
                       "update_s_median": round(statistics.median(times), 3), "update_s": [round(t, 3) for t in times]}))
 
 
