@@ -16,7 +16,8 @@ class PartTimer:
     only when it runs, so a reused part keeps the time it first took, and a finished part run again (a later
     evaluation added to a finished seed) adds its time to it. While a part runs, its elapsed time is saved every
     `beat_s` seconds to `<file>.partial.json`; a part interrupted (even by kill -9) and resumed later counts that
-    time too, to within `beat_s`."""
+    time too, to within `beat_s`. A part started afresh (`fresh=True`: its interrupted attempt left nothing to resume
+    from, or was removed) does not: the figure is the time of the work its result came from."""
 
     def __init__(self, path: str, beat_s: float = 30.0):
         self.path, self.partial_path, self.beat_s = path, os.path.splitext(path)[0] + ".partial.json", beat_s
@@ -41,7 +42,9 @@ class PartTimer:
         atomic_write_text(self.partial_path, json.dumps(self.partial, indent=1))
 
     @contextlib.contextmanager
-    def __call__(self, part: str):
+    def __call__(self, part: str, fresh: bool = False):
+        if fresh:
+            self.partial.pop(part, None)
         before = self.partial.get(part, 0.0)  # spent on this part by earlier, interrupted runs
         t0 = time.time()
         stop = threading.Event()

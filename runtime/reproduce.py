@@ -129,7 +129,8 @@ def train_method(name: str, base: Config, preset_name: str, house, folder: str, 
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
-    with timer(_part(f"train {name}", seed)) if timer else contextlib.nullcontext():
+    fresh = not os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))  # nothing of an earlier try is kept
+    with timer(_part(f"train {name}", seed), fresh=fresh) if timer else contextlib.nullcontext():
         _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log, seed)
     return run
 

@@ -202,6 +202,22 @@ def test_part_timer_counts_the_time_of_an_interrupted_part_when_it_is_resumed(tm
     assert json.load(open(path))["train x"] >= first + 0.2
 
 
+def test_part_timer_started_afresh_drops_the_seconds_of_an_attempt_that_left_nothing(tmp_path):
+    from selfnav.evaluation.timing import PartTimer
+
+    path = str(tmp_path / "timings.json")
+    # an attempt interrupted after 1000 s whose run folder was then removed (or never checkpointed)
+    (tmp_path / "timings.partial.json").write_text('{"train x": 1000.0, "train y": 7.0}')
+    t = PartTimer(path, beat_s=60)
+    with t("train x", fresh=True):
+        pass
+    assert t.parts["train x"] < 100, "the discarded attempt's 1000 s were counted"
+    with t("train y"):  # resumed: its earlier seconds count
+        pass
+    assert t.parts["train y"] >= 7.0
+    assert json.load(open(tmp_path / "timings.partial.json")) == {}
+
+
 def test_corrupt_timings_file_is_named(tmp_path):
     from selfnav.evaluation.timing import PartTimer
 
@@ -317,3 +333,21 @@ def test_the_per_seed_table_shows_a_house_that_has_one_seed_so_far(tmp_path):
     md = open(tmp_path / "report.md").read()
     table = md.split("## SPL (%) of each seed")[1].split("##")[0]
     assert "| Ours-dense | 10.0 / 20.0 / 30.0 | 25.0 |" in table and "—" not in table
+
+
+def test_training_a_method_afresh_does_not_count_a_removed_attempt_and_a_resumed_one_does(tmp_path, monkeypatch):
+    from selfnav.agent.config import preset
+    from selfnav.evaluation.timing import PartTimer
+    from selfnav.runtime import reproduce
+
+    monkeypatch.setattr(reproduce, "_train", lambda *a, **k: None)  # the training itself is not what is checked
+    folder = str(tmp_path)
+    partial = tmp_path / "timings.partial.json"
+    timer = PartTimer(str(tmp_path / "timings.json"), beat_s=60)
+    timer.partial = {"train ours_sparse (seed 2)": 900.0, "train ec (seed 2)": 50.0}
+    os.makedirs(tmp_path / "ec" / "checkpoints")
+    (tmp_path / "ec" / "checkpoints" / "latest.pt").write_bytes(b"")  # ec's attempt left a checkpoint to go on from
+    for name in ("ours_sparse", "ec"):
+        reproduce.train_method(name, preset("tiny"), "tiny", 0, folder, "debug", 1, [], lambda m: None, timer, seed=2)
+    assert timer.parts["train ours_sparse (seed 2)"] < 100 and timer.parts["train ec (seed 2)"] >= 50.0
+    assert json.load(open(partial)) == {}
