@@ -316,12 +316,33 @@ def _smooth(xs: list[float], n: int = 5) -> list[float]:
 
 
 def _plots(out: str, r: dict) -> list[str]:
+    """Draw the report's figures into `out`; the names of the files written."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     files = []
+    for draw in (_plot_by_distance, _plot_coverage, _plot_nav_curves, _plot_ablation):
+        fig, name = draw(plt, r)
+        if fig is None:
+            continue
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, name), dpi=110)
+        plt.close(fig)
+        files.append(name)
+    return files
+
+
+def _update_axis(r: dict):
+    """x values for n per-update points: thousands of exploration steps where every update's steps are known, else
+    the update index; and the axis label."""
+    steps = r.get("curve_env_steps") or []
+    return lambda n: ([v / 1000 for v in steps[:n]], "exploration steps (thousands)") if len(steps) >= n else \
+        (list(range(1, n + 1)), "PPO update")
+
+
+def _plot_by_distance(plt, r: dict):
     goals = r["per_goal"]
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.6))
     ref = next((goals[m] for m in ("ours_dense", "random") if goals.get(m)), [])
@@ -337,17 +358,11 @@ def _plots(out: str, r: dict) -> list[str]:
     ax[1].set(title="SPL by distance (m)", ylim=(0, 1))
     ax[2].set(title="success by distance (m)", ylim=(0, 1))
     ax[2].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "navigation_by_distance.png"), dpi=110)
-    plt.close(fig)
-    files.append("navigation_by_distance.png")
+    return fig, "navigation_by_distance.png"
 
-    steps = r.get("curve_env_steps") or []
 
-    def xs(n):  # thousands of exploration steps where every update's steps are known, else the update index
-        return ([v / 1000 for v in steps[:n]], "exploration steps (thousands)") if len(steps) >= n else \
-            (list(range(1, n + 1)), "PPO update")
-
+def _plot_coverage(plt, r: dict):
+    xs = _update_axis(r)
     fig, ax = plt.subplots(figsize=(5, 3.6))
     for m, c in r["coverage_curves"].items():
         if c:
@@ -359,36 +374,36 @@ def _plots(out: str, r: dict) -> list[str]:
            ylabel="coverage (m²)")
     ax.title.set_fontsize(8)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "coverage_curves.png"), dpi=110)
-    plt.close(fig)
-    files.append("coverage_curves.png")
+    return fig, "coverage_curves.png"
 
+
+def _plot_nav_curves(plt, r: dict):
     nc = r.get("nav_curves") or {}
-    if any(c["train_update"] for c in nc.values()):
-        fig, ax = plt.subplots(1, 3, figsize=(14, 3.6))
-        for m, c in nc.items():
-            if c["update"]:
-                ax[0].plot(c["update"], c["spl"], marker="o", label=LABELS[m])
-            if c["train_update"]:
-                line, = ax[1].plot(c["train_update"], c["true_arrivals"], alpha=0.25)
-                ax[1].plot(c["train_update"], _smooth([np.nan if v is None else v for v in c["true_arrivals"]]),
-                           color=line.get_color(), label=LABELS[m], marker=".")
-                line, = ax[2].plot(c["train_update"], c["train_reward"], alpha=0.25)
-                ax[2].plot(c["train_update"], _smooth(c["train_reward"]), color=line.get_color(), label=LABELS[m],
-                           marker=".")
-        ax[0].set(title=f"SPL on {r.get('curve_goals')} fixed goals, by snapshot", xlabel="navigation update",
-                  ylim=(0, 1))
-        ax[1].set(title="true goal arrivals per training episode", xlabel="navigation update")
-        ax[2].set(title="training reward per episode (each its own)", xlabel="navigation update")
-        for a in ax:
-            a.title.set_fontsize(9)
-        ax[0].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "navigation_curves.png"), dpi=110)
-        plt.close(fig)
-        files.append("navigation_curves.png")
+    if not any(c["train_update"] for c in nc.values()):
+        return None, None
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.6))
+    for m, c in nc.items():
+        if c["update"]:
+            ax[0].plot(c["update"], c["spl"], marker="o", label=LABELS[m])
+        if c["train_update"]:
+            line, = ax[1].plot(c["train_update"], c["true_arrivals"], alpha=0.25)
+            ax[1].plot(c["train_update"], _smooth([np.nan if v is None else v for v in c["true_arrivals"]]),
+                       color=line.get_color(), label=LABELS[m], marker=".")
+            line, = ax[2].plot(c["train_update"], c["train_reward"], alpha=0.25)
+            ax[2].plot(c["train_update"], _smooth(c["train_reward"]), color=line.get_color(), label=LABELS[m],
+                       marker=".")
+    ax[0].set(title=f"SPL on {r.get('curve_goals')} fixed goals, by snapshot", xlabel="navigation update",
+              ylim=(0, 1))
+    ax[1].set(title="true goal arrivals per training episode", xlabel="navigation update")
+    ax[2].set(title="training reward per episode (each its own)", xlabel="navigation update")
+    for a in ax:
+        a.title.set_fontsize(9)
+    ax[0].legend(fontsize=7)
+    return fig, "navigation_curves.png"
 
+
+def _plot_ablation(plt, r: dict):
+    xs = _update_axis(r)
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
     for name, d in r["ablation"].items():
         for a, ys in ((ax[0], d["reward"]), (ax[1], d["coverage"])):
@@ -400,8 +415,4 @@ def _plots(out: str, r: dict) -> list[str]:
     ax[0].set(title="intrinsic reward per episode")
     ax[1].set(title="coverage (m²)")
     ax[1].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "ablation_bonus.png"), dpi=110)
-    plt.close(fig)
-    files.append("ablation_bonus.png")
-    return files
+    return fig, "ablation_bonus.png"
