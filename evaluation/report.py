@@ -227,10 +227,21 @@ def _fmt(v, pct=True, se=None, digits=1):
 
 
 def _markdown(r: dict, figs: list[str]) -> str:
-    houses = r["houses"]
-    head = "| | " + " | ".join(f"house {h}" for h in houses) + " | Mean |\n|---|" + "---|" * (len(houses) + 1) + "\n"
+    lines = [*_md_intro(r), *_md_navigation(r), *_md_coverage(r), *_md_claims(r)]
+    if r.get("targets"):
+        lines += ["", *targets_markdown(r["targets"])]
+    lines += [*_md_rnet(r), *_md_memory_graph(r), *_md_time(r), *_md_hosts(r)]
+    lines += [""] + [f"![{f}]({f})" for f in figs] + [""]
+    return "\n".join(lines)
+
+
+def _md_head(houses: list[str]) -> str:
+    return "| | " + " | ".join(f"house {h}" for h in houses) + " | Mean |\n|---|" + "---|" * (len(houses) + 1)
+
+
+def _md_intro(r: dict) -> list[str]:
     lines = [f"# selfnav reproduction report ({r['preset']} preset)", "",
-             f"Houses {', '.join(houses)}; {r['eval_goals']} eval goals per house; each navigation episode: "
+             f"Houses {', '.join(r['houses'])}; {r['eval_goals']} eval goals per house; each navigation episode: "
              f"{r['explore_steps']} exploration steps then {r['nav_steps']} navigation steps (goal switching on "
              f"success within 1 m); {r['explore_updates']} exploration and {r['navigate_updates']} navigation PPO "
              f"updates per method; coverage is the mean of {'/'.join(map(str, r['coverage_episodes']))} exploration "
@@ -240,8 +251,13 @@ def _markdown(r: dict, figs: list[str]) -> str:
         lines[-1:-1] = [f"Every learned method was trained with {r['seeds']} seeds, each evaluated on the same goals; a "
                         "cell is the mean over seeds, and its error adds the seed-to-seed spread to the goals' "
                         "(sqrt(SE_goals² + SE_seeds²)).", ""]
+    return lines
+
+
+def _md_navigation(r: dict) -> list[str]:
+    houses, lines = r["houses"], []
     for metric, title in (("spl", "SPL (%)"), ("success", "Success rate (%)")):
-        lines += [f"## {title}", "", head.rstrip("\n")]
+        lines += [f"## {title}", "", _md_head(houses)]
         for m in NAV_ROWS:
             row, se = r["table"][metric][m], r["table_se"][metric][m]
             lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[k], True, se[k]) for k in [*houses, "mean"]) + " |")
@@ -253,59 +269,85 @@ def _markdown(r: dict, figs: list[str]) -> str:
             cells = [" / ".join(_fmt(s["spl"]) for s in r["per_seed"][h].get(m, [])) or "—" for h in houses]
             lines.append(f"| {LABELS[m]} | " + " | ".join(cells) + " |")
         lines.append("")
-    lines += ["## Exploration coverage (m², after the exploration episode)", "", head.rstrip("\n")]
+    return lines
+
+
+def _md_coverage(r: dict) -> list[str]:
+    houses = r["houses"]
+    lines = ["## Exploration coverage (m², after the exploration episode)", "", _md_head(houses)]
     for m in EXPLORE_ROWS:
         row, se = r["coverage_m2"][m], r["coverage_se"][m]
         lines.append(f"| {LABELS[m]} | " + " | ".join(_fmt(row[k], False, se[k]) for k in [*houses, "mean"]) + " |")
-    lines += ["", "## The paper's claims, checked on the means", "",
-              "margin: the left side minus the right side (for a ratio claim, minus the ratio times it) in standard "
-              "errors; within ±2 the data do not settle the claim either way.", "",
-              "| claim | values | holds | margin (SE) |", "|---|---|---|---|"]
+    return lines
+
+
+def _md_claims(r: dict) -> list[str]:
+    lines = ["", "## The paper's claims, checked on the means", "",
+             "margin: the left side minus the right side (for a ratio claim, minus the ratio times it) in standard "
+             "errors; within ±2 the data do not settle the claim either way.", "",
+             "| claim | values | holds | margin (SE) |", "|---|---|---|---|"]
     for c in r["checks"]:
         vals = ", ".join("—" if v is None else f"{v:.3f}" for v in c["values"])
         margin = "—" if c.get("margin_se") is None else f"{c['margin_se']:+.1f}"
         lines.append(f"| {c['claim']} | {vals} | {'—' if c['holds'] is None else ('yes' if c['holds'] else 'no')} "
                      f"| {margin} |")
-    if r.get("targets"):
-        lines += ["", *targets_markdown(r["targets"])]
-    if r.get("rnet"):
-        lines += ["", "## Stage 1: R on fresh random walks (`selfnav rnet eval`)", "",
-                  "Temporal pairs are labelled as R was trained (reachable within k steps, or at least gamma k apart); "
-                  "the label ceiling is the accuracy of an oracle that knows where each frame was taken (random walks "
-                  "revisit places, so no R reaches 100%). Geodesic pairs: within 1 m against at least 3 m apart.", "",
-                  "| house | seeds | temporal accuracy | label ceiling | of the ceiling | ROC AUC | geodesic accuracy | "
-                  "geodesic ROC AUC |", "|---|---|---|---|---|---|---|---|"]
-        for h, q in r["rnet"].items():
-            lines.append(f"| {h} | {q.get('seeds', '')} | {_fmt(q['pair_accuracy'])} % | {_fmt(q['label_ceiling'])} % | "
-                         f"{_fmt(q['of_ceiling'])} % | {_fmt(q['roc_auc'], False, digits=3)} | "
-                         f"{_fmt(q['geodesic_accuracy'])} % | {_fmt(q['geodesic_auc'], False, digits=3)} |")
-    if r.get("memory_graph"):
-        lines += ["", f"## Ours' memory graph (the dense reward's distance), after {r['explore_steps']} exploration "
-                  "steps", "", "Measured by `selfnav graph`: SMB entries placed where they were seen; Spearman is the "
-                  "rank correlation of graph distance (edges) with geodesic distance (m) over connected entry pairs; "
-                  "localisation is the geodesic distance from the agent to its closest entry p_t.", "",
-                  "| house | SMB entries | edges | connected pairs | Spearman | m per edge | localisation (median m) | "
-                  "p_t over 3 m away |", "|---|---|---|---|---|---|---|---|"]
-        for h, g in r["memory_graph"].items():
-            lines.append(f"| {h} | {_fmt(g['entries'], False)} | {_fmt(g['edges'], False)} | {_fmt(g['connected'])} % | "
-                         f"{_fmt(g['spearman'], False, digits=2)} | {_fmt(g['m_per_edge'], False, digits=2)} | "
-                         f"{_fmt(g['localisation_m_median'], False, digits=2)} | {_fmt(g['localisation_far'])} % |")
-    if r["timings_s"]:
-        lines += ["", "## Time (wall clock, seconds, as first measured; reused parts keep their time)", "",
-                  "| house | part | s |", "|---|---|---|"]
-        for h, parts in r["timings_s"].items():
-            for part, sec in parts.items():
-                lines.append(f"| {h} | {part} | {sec:.0f} |")
-            lines.append(f"| {h} | **total** | {sum(parts.values()):.0f} |")
-    if any(r["hosts"].values()):
-        lines += ["", "## Hosts (each start of work on a house; g: R's encoder, forward and backward, one thread)", "",
-                  "| house | started | CPU | cores | torch | g frames/s |", "|---|---|---|---|---|---|"]
-        for h, rows in r["hosts"].items():
-            for row in rows:
-                lines.append(f"| {h} | {row['started']} | {row['cpu']} | {row['cores']} | {row['torch_cpu']} | "
-                             f"{row['g_frames_per_s']:.0f} |")
-    lines += [""] + [f"![{f}]({f})" for f in figs] + [""]
-    return "\n".join(lines)
+    return lines
+
+
+def _md_rnet(r: dict) -> list[str]:
+    if not r.get("rnet"):
+        return []
+    lines = ["", "## Stage 1: R on fresh random walks (`selfnav rnet eval`)", "",
+             "Temporal pairs are labelled as R was trained (reachable within k steps, or at least gamma k apart); "
+             "the label ceiling is the accuracy of an oracle that knows where each frame was taken (random walks "
+             "revisit places, so no R reaches 100%). Geodesic pairs: within 1 m against at least 3 m apart.", "",
+             "| house | seeds | temporal accuracy | label ceiling | of the ceiling | ROC AUC | geodesic accuracy | "
+             "geodesic ROC AUC |", "|---|---|---|---|---|---|---|---|"]
+    for h, q in r["rnet"].items():
+        lines.append(f"| {h} | {q.get('seeds', '')} | {_fmt(q['pair_accuracy'])} % | {_fmt(q['label_ceiling'])} % | "
+                     f"{_fmt(q['of_ceiling'])} % | {_fmt(q['roc_auc'], False, digits=3)} | "
+                     f"{_fmt(q['geodesic_accuracy'])} % | {_fmt(q['geodesic_auc'], False, digits=3)} |")
+    return lines
+
+
+def _md_memory_graph(r: dict) -> list[str]:
+    if not r.get("memory_graph"):
+        return []
+    lines = ["", f"## Ours' memory graph (the dense reward's distance), after {r['explore_steps']} exploration "
+             "steps", "", "Measured by `selfnav graph`: SMB entries placed where they were seen; Spearman is the "
+             "rank correlation of graph distance (edges) with geodesic distance (m) over connected entry pairs; "
+             "localisation is the geodesic distance from the agent to its closest entry p_t.", "",
+             "| house | SMB entries | edges | connected pairs | Spearman | m per edge | localisation (median m) | "
+             "p_t over 3 m away |", "|---|---|---|---|---|---|---|---|"]
+    for h, g in r["memory_graph"].items():
+        lines.append(f"| {h} | {_fmt(g['entries'], False)} | {_fmt(g['edges'], False)} | {_fmt(g['connected'])} % | "
+                     f"{_fmt(g['spearman'], False, digits=2)} | {_fmt(g['m_per_edge'], False, digits=2)} | "
+                     f"{_fmt(g['localisation_m_median'], False, digits=2)} | {_fmt(g['localisation_far'])} % |")
+    return lines
+
+
+def _md_time(r: dict) -> list[str]:
+    if not r["timings_s"]:
+        return []
+    lines = ["", "## Time (wall clock, seconds, as first measured; reused parts keep their time)", "",
+             "| house | part | s |", "|---|---|---|"]
+    for h, parts in r["timings_s"].items():
+        for part, sec in parts.items():
+            lines.append(f"| {h} | {part} | {sec:.0f} |")
+        lines.append(f"| {h} | **total** | {sum(parts.values()):.0f} |")
+    return lines
+
+
+def _md_hosts(r: dict) -> list[str]:
+    if not any(r["hosts"].values()):
+        return []
+    lines = ["", "## Hosts (each start of work on a house; g: R's encoder, forward and backward, one thread)", "",
+             "| house | started | CPU | cores | torch | g frames/s |", "|---|---|---|---|---|---|"]
+    for h, rows in r["hosts"].items():
+        for row in rows:
+            lines.append(f"| {h} | {row['started']} | {row['cpu']} | {row['cores']} | {row['torch_cpu']} | "
+                         f"{row['g_frames_per_s']:.0f} |")
+    return lines
 
 
 def _smooth(xs: list[float], n: int = 5) -> list[float]:
