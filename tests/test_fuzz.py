@@ -3,8 +3,9 @@ allocates no more than the message's own size.
 
 `make test` runs a fixed-seed profile (derandomized; SELFNAV_FUZZ_EXAMPLES examples per type and kind, default
 2500, 25,000 in all: at 5000 the header fuzz alone took 23-28 s per type on a slow host, and the suite 904 s, past
-the 15 minutes it must stay under). A longer, random one: `SELFNAV_FUZZ_EXAMPLES=100000 SELFNAV_FUZZ_RANDOM=1 pytest tests/test_fuzz.py -s`,
-which also prints the slowest decode and the peak memory seen (figures, not assertions: timings are benchmarks here).
+the 15 minutes it must stay under). A longer, random one:
+`SELFNAV_FUZZ_EXAMPLES=100000 SELFNAV_FUZZ_RANDOM=1 pytest tests/test_fuzz.py -s`, which also prints the slowest
+decode and the peak memory seen (figures, not assertions: timings are benchmarks here).
 """
 
 import json

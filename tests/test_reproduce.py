@@ -342,9 +342,9 @@ def test_training_a_method_afresh_does_not_count_a_removed_attempt_and_a_resumed
 
     monkeypatch.setattr(reproduce, "_train", lambda *a, **k: None)  # the training itself is not what is checked
     folder = str(tmp_path)
-    partial = tmp_path / "timings.partial.json"
+    partial = tmp_path / "timings.partial.json"  # two interrupted attempts
+    partial.write_text('{"train ours_sparse (seed 2)": 900.0, "train ec (seed 2)": 50.0}')
     timer = PartTimer(str(tmp_path / "timings.json"), beat_s=60)
-    timer.partial = {"train ours_sparse (seed 2)": 900.0, "train ec (seed 2)": 50.0}
     os.makedirs(tmp_path / "ec" / "checkpoints")
     (tmp_path / "ec" / "checkpoints" / "latest.pt").write_bytes(b"")  # ec's attempt left a checkpoint to go on from
     for name in ("ours_sparse", "ec"):
