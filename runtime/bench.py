@@ -6,6 +6,7 @@ import multiprocessing as mp
 import time
 
 import numpy as np
+import torch
 
 import selfnav.sim  # noqa: F401  (registers selfnav/House-v0)
 from selfnav.agent.config import preset
@@ -87,8 +88,6 @@ def bench_env(house=0, steps: int = 600, sizes=((160, 120), (64, 64))) -> dict:
 
 def _g_speedup(rnet, embed, obs, batches, repeats: int) -> dict:
     """Eager g's time over `embed`'s per call, per batch size: medians of 5 alternating rounds of `repeats` calls."""
-    import torch
-
     out = {}
     with torch.no_grad():
         for b in batches:
@@ -110,8 +109,6 @@ def synthetic_ppo_batch(cfg, E: int, T: int, J: int, feat_dim: int, generator=No
     """A PPO batch of cfg's view size for timing: E episodes of T steps with random views, actions and rewards, and J
     SMB entries per episode spread evenly over the steps (learner.ppo's batch layout); with goals > 0, a navigation
     batch whose episodes each pursue that many goal views in turn."""
-    import torch
-
     e = cfg.env
     batch = {"obs": torch.randint(0, 255, (E, T, e.height, e.width, 3), dtype=torch.uint8, generator=generator),
             "actions": torch.randint(0, 3, (E, T), generator=generator), "logp": torch.full((E, T), -1.0986),
@@ -132,8 +129,6 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
     with each part's share; `g_inference_speedup`, eager g's time over the agent's (`nets.InferenceG`) at one view
     and at an actor's batch (runtime.envs_per_actor), alternating the two; and learner samples/s of one PPO update
     on a batch of the preset's episode length."""
-    import torch
-
     torch.set_num_threads(threads)
     out = {"threads": threads}
     for name in presets:

@@ -129,10 +129,15 @@ def train_method(name: str, base: Config, preset_name: str, house, folder: str, 
     if os.path.exists(os.path.join(run, "checkpoints", "final.pt")):
         log(f"{name}: finished run found, reused")
         return run
-    fresh = not os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))  # nothing of an earlier try is kept
+    fresh = not _resumable(run)  # nothing of an earlier try is kept
     with timer(_part(f"train {name}", seed), fresh=fresh) if timer else contextlib.nullcontext():
         _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log, seed)
     return run
+
+
+def _resumable(run: str) -> bool:
+    """Whether the method's run left a checkpoint to go on from."""
+    return os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))
 
 
 def _train(name, base, preset_name, house, folder, run, mode, actors, extra_overrides, log, seed=0):
@@ -140,7 +145,7 @@ def _train(name, base, preset_name, house, folder, run, mode, actors, extra_over
     init_arg = None
     if init is not None:
         init_arg = (os.path.join(folder, "ours_dense", "checkpoints", f"{init[0]}.pt"), init[1])
-    resume = os.path.exists(os.path.join(run, "checkpoints", "latest.pt"))
+    resume = _resumable(run)
     log(f"{_part(name, seed)}: training ({mode}{', resuming' if resume else ''})")
     if mode == "debug":
         cfg = method_config(base, overrides)
