@@ -384,6 +384,12 @@ def _update_axis(r: dict):
         (list(range(1, n + 1)), "PPO update")
 
 
+def _legend(ax):
+    """A legend where the axes have labelled lines (a report of a run with no curves yet has none)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+
+
 def _plot_by_distance(plt, r: dict):
     goals = r["per_goal"]
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.6))
@@ -399,7 +405,7 @@ def _plot_by_distance(plt, r: dict):
         ax[2].plot(xs, [np.nan if x["success"] is None else x["success"] for x in b], marker="o", label=LABELS[m])
     ax[1].set(title="SPL by distance (m)", ylim=(0, 1))
     ax[2].set(title="success by distance (m)", ylim=(0, 1))
-    ax[2].legend(fontsize=7)
+    _legend(ax[2])
     return fig, "navigation_by_distance.png"
 
 
@@ -415,7 +421,7 @@ def _plot_coverage(plt, r: dict):
     ax.set(title="exploration coverage during training (faint: per update; line: mean of the last 5)",
            ylabel="coverage (m²)")
     ax.title.set_fontsize(8)
-    ax.legend(fontsize=7)
+    _legend(ax)
     return fig, "coverage_curves.png"
 
 
@@ -440,7 +446,7 @@ def _plot_nav_curves(plt, r: dict):
     ax[2].set(title="training reward per episode (each its own)", xlabel="navigation update")
     for a in ax:
         a.title.set_fontsize(9)
-    ax[0].legend(fontsize=7)
+    _legend(ax[0])
     return fig, "navigation_curves.png"
 
 
@@ -456,5 +462,5 @@ def _plot_ablation(plt, r: dict):
                 a.set_xlabel(xlabel)
     ax[0].set(title="intrinsic reward per episode")
     ax[1].set(title="coverage (m²)")
-    ax[1].legend(fontsize=7)
+    _legend(ax[1])
     return fig, "ablation_bonus.png"
