@@ -24,7 +24,9 @@ demo: $(STAMP)
 
 # The browser test (tests/test_browser.py) needs Debian's chromium and chromium-driver: installed here when
 # missing and this is a root shell with apt; otherwise that test skips, saying why. The 15 slowest tests are listed
-# at the end: the whole suite must stay under 15 minutes on CI (2 cores).
+# at the end: the whole suite must stay under 15 minutes on CI (2 cores). It runs in one process: two pytest-xdist
+# workers (each file whole on one) took 765.8 s against 827.7 s here on the same host (session 41), 1.08x, the
+# tests that start learners and actors running 2-5x slower beside each other, which brings their deadlines closer.
 test: $(STAMP)
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
 		{ [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \

@@ -253,6 +253,7 @@ def test_mcap_records_the_wire_and_replays(tmp_path):
 
 
 def _children_with(text):
+    """Processes whose command line matches the extended regex `text`."""
     out = subprocess.run(["pgrep", "-f", "--", text], capture_output=True, text=True).stdout.split()
     return [int(p) for p in out]
 
@@ -282,14 +283,14 @@ def _launched(tmp_path, run, *args, **popen):
     finally:
         if proc.poll() is None:
             proc.kill()
-        for pid in _children_with(f"--run {run}"):
+        for pid in _children_with(f"--run {run}( |$)"):
             os.kill(pid, signal.SIGKILL)
 
 
 def _assert_stops(proc, sig, run, log):
     proc.send_signal(sig)
     assert proc.wait(timeout=60) == 130  # EXIT_STOPPED: the run did not finish, --resume goes on
-    assert wait_until(lambda: not _children_with(f"--run {run}"), 30)  # no learner or actor left behind
+    assert wait_until(lambda: not _children_with(f"--run {run}( |$)"), 30)  # no learner or actor left behind
     assert os.path.exists(os.path.join(os.path.dirname(log), "checkpoints", "latest.pt"))
 
 
@@ -378,7 +379,7 @@ def test_a_run_killed_with_sigkill_resumes_without_duplicate_rows_or_temporary_f
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-        for pid in _children_with(f"--run {run}"):
+        for pid in _children_with(f"--run {run}( |$)"):
             os.kill(pid, signal.SIGKILL)
     ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
     rows_before = _rows(out)
