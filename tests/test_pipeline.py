@@ -258,6 +258,11 @@ def _children_with(text):
     return [int(p) for p in out]
 
 
+def _processes_of(run):
+    """The learner and actors of the run named `run` (the whole name: `term12` is not `term123`)."""
+    return _children_with(f"--run {run}( |$)")
+
+
 def _sigint_default():
     """A child started from a background job inherits SIGINT ignored (so Python installs no Ctrl-C handler): give the
     launcher the terminal's default, as an interactive `selfnav train` has."""
@@ -283,14 +288,14 @@ def _launched(tmp_path, run, *args, **popen):
     finally:
         if proc.poll() is None:
             proc.kill()
-        for pid in _children_with(f"--run {run}( |$)"):
+        for pid in _processes_of(run):
             os.kill(pid, signal.SIGKILL)
 
 
 def _assert_stops(proc, sig, run, log):
     proc.send_signal(sig)
     assert proc.wait(timeout=60) == 130  # EXIT_STOPPED: the run did not finish, --resume goes on
-    assert wait_until(lambda: not _children_with(f"--run {run}( |$)"), 30)  # no learner or actor left behind
+    assert wait_until(lambda: not _processes_of(run), 30)  # no learner or actor left behind
     assert os.path.exists(os.path.join(os.path.dirname(log), "checkpoints", "latest.pt"))
 
 
@@ -379,7 +384,7 @@ def test_a_run_killed_with_sigkill_resumes_without_duplicate_rows_or_temporary_f
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-        for pid in _children_with(f"--run {run}( |$)"):
+        for pid in _processes_of(run):
             os.kill(pid, signal.SIGKILL)
     ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
     rows_before = _rows(out)
