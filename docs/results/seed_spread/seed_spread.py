@@ -60,8 +60,9 @@ def main():
     keys = list(rows[0])
     x = np.array([[r[k] for k in keys] for r in rows])
     print(f"{len(rows)} house-seeds; deviations from each house's mean over its seeds")
-    print("SD of the deviations:", ", ".join(f"{k} {x[:, i].std(ddof=1) * (100 if 'auc' not in k and k != 'coverage' else 1):.2f}"
-                                            for i, k in enumerate(keys)), "(SPL and R in points, coverage in m²)")
+    scale = [1 if k in ("coverage", "r_geodesic_auc") else 100 for k in keys]  # SPL and R's share in points
+    sds = [f"{k} {x[:, i].std(ddof=1) * scale[i]:.2f}" for i, k in enumerate(keys)]
+    print("SD of the deviations:", ", ".join(sds), "(SPL and R in points, coverage in m²)")
     c = np.corrcoef(x.T)
     print("\nPearson r of the deviations")
     print(f"{'':>16}" + "".join(f"{k[:12]:>14}" for k in keys))
