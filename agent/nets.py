@@ -102,47 +102,79 @@ class ReachabilityNet(nn.Module):
         return self.f(g[: len(x_i)], g[len(x_i):])
 
 
-class InferenceG:
-    """g for acting and evaluating (`AgentStep`, SPTM): on the CPU, a frozen TorchScript copy of rnet's g whose batch
-    norms are folded into the convolutions and whose convolutions run on oneDNN with weights packed once
-    (`torch.jit.optimize_for_inference`). At the cpu preset's 64x64 views it ran 1.32x eager g at one view per call
-    and 1.84x at an actor's 2 (`selfnav bench agent` reports the ratios; docs/results/throughput_cpu_h2/). Its
-    features equal eager g's to float rounding.
+class FrozenCopy:
+    """A frozen TorchScript copy of one method of a module, for no-grad inference on the CPU: traced on a deep copy,
+    batch norms folded into the convolutions, convolutions on oneDNN with their weights packed once
+    (`torch.jit.optimize_for_inference`), so a call skips eager mode's per-call weight reorders and dispatch.
 
-    The copy is rebuilt whenever one of g's tensors changes in place (their version counters move with
-    load_state_dict and optimiser steps; a tensor swapped for another, as `p.data = ...` does, is not seen), and is
-    bypassed, for eager g, while rnet is in training mode, with grad enabled, off the CPU, for an empty batch or with
-    `enabled=False`; if torch cannot build it, eager g is used from then on, with a warning."""
+    `get(module, x)` returns the copy to call on x, rebuilt first if one of module's tensors changed in place since it
+    was made (their version counters move with load_state_dict and optimiser steps; a tensor swapped for another, as
+    `p.data = ...` does, is not seen), or None where it does not apply: disabled, module in training mode, grad
+    enabled, x off the CPU or empty, or torch could not build it (then it warns once and stays off). The caller then
+    runs the module eagerly. The copy agrees with eager mode to float rounding. It is not part of the module's state:
+    a deep copy or a pickle of the holder starts without one."""
 
-    def __init__(self, rnet: ReachabilityNet, enabled: bool = True):
-        self.rnet, self.enabled = rnet, enabled
-        self._tensors: list[torch.Tensor] | None = None  # g's parameters and buffers when the copy was made
+    def __init__(self, label: str, method: str = "forward", enabled: bool = True):
+        self.label, self.method, self.enabled = label, method, enabled
+        self._tensors: list[torch.Tensor] | None = None  # module's parameters and buffers when the copy was made
         self._versions: list[int] = []  # and their version counters then
         self._fast = None
 
-    def __call__(self, x_uint8: torch.Tensor) -> torch.Tensor:
-        """g: uint8 [B, H, W, 3] -> [B, D]."""
-        if (not self.enabled or self.rnet.training or x_uint8.device.type != "cpu" or torch.is_grad_enabled()
-                or len(x_uint8) == 0):
-            return self.rnet.embed(x_uint8)
+    def get(self, module: nn.Module, x: torch.Tensor):
+        if not self.enabled or module.training or x.device.type != "cpu" or torch.is_grad_enabled() or len(x) == 0:
+            return None
         # the version counters of the tensors kept when the copy was made: about 20 us a call, where walking g's
         # modules for its tensors took about 0.5 ms (2 busy cores)
         if self._tensors is None or [t._version for t in self._tensors] != self._versions:
-            self._tensors = list(itertools.chain(self.rnet.g.parameters(), self.rnet.g.buffers()))
+            self._tensors = list(itertools.chain(module.parameters(), module.buffers()))
             self._versions = [t._version for t in self._tensors]
-            self._fast = self._build(x_uint8[:1])
-        return self.rnet.embed(x_uint8) if self._fast is None else self._fast(to_chw(x_uint8))
+            self._fast = self._build(module, x[:1])
+        return self._fast
 
-    def _build(self, example: torch.Tensor):
+    def _build(self, module: nn.Module, example: torch.Tensor):
         try:
             with warnings.catch_warnings():  # TorchScript is deprecated in favour of torch.compile, which needs a
                 warnings.simplefilter("ignore", DeprecationWarning)  # compiler at run time; pinned torch keeps it
-                traced = torch.jit.trace(copy.deepcopy(self.rnet.g).eval(), to_chw(example), check_trace=False)
+                traced = torch.jit.trace(_Method(copy.deepcopy(module).eval(), self.method), example,
+                                         check_trace=False)
                 return torch.jit.optimize_for_inference(traced)
         except RuntimeError as e:
-            warnings.warn(f"InferenceG: eager g from now on, torch could not optimise it: {e}")
+            warnings.warn(f"{self.label}: eager mode from now on, torch could not optimise it: {e}")
             self.enabled = False
             return None
+
+    def __getstate__(self):
+        return {"label": self.label, "method": self.method, "enabled": self.enabled}
+
+    def __setstate__(self, state):
+        self.__init__(**state)
+
+
+class _Method(nn.Module):
+    """One method of a module as a module's forward, for tracing."""
+
+    def __init__(self, module: nn.Module, method: str):
+        super().__init__()
+        self.module, self.method = module, method
+
+    def forward(self, x):
+        return getattr(self.module, self.method)(x)
+
+
+class InferenceG:
+    """g for acting and evaluating (`AgentStep`, SPTM): on the CPU, rnet's g through a `FrozenCopy`. At the cpu
+    preset's 64x64 views it ran 1.32x eager g at one view per call and 1.84x at an actor's 2 (`selfnav bench agent`
+    reports the ratios; docs/results/throughput_cpu_h2/). Eager g wherever the copy does not apply (rnet in training
+    mode, grad enabled, off the CPU, an empty batch, `enabled=False`)."""
+
+    def __init__(self, rnet: ReachabilityNet, enabled: bool = True):
+        self.rnet = rnet
+        self.frozen = FrozenCopy("InferenceG", "embed", enabled)
+
+    def __call__(self, x_uint8: torch.Tensor) -> torch.Tensor:
+        """g: uint8 [B, H, W, 3] -> [B, D]."""
+        fast = self.frozen.get(self.rnet, x_uint8)
+        return self.rnet.embed(x_uint8) if fast is None else fast(x_uint8)
 
 
 # --- policies -------------------------------------------------------------------------------------------------------
@@ -156,10 +188,15 @@ class PolicyCNN(nn.Module):
     computed as a matrix product of the real input with the part of the kernel that covers it: the same sums without
     the padding's zeros. As a convolution (oneDNN) its forward and backward took 31 ms per 300 views for the 4 of its
     25 taps that see the view, against 47 ms for the first layer; as the product, one cpu-preset PPO update alone ran
-    1.3x faster (docs/results/throughput_cpu_h2/, session 39)."""
+    1.3x faster (docs/results/throughput_cpu_h2/, session 39).
 
-    def __init__(self, height: int, width: int, channels=(32, 64, 128), kernels=(9, 7, 5), strides=(5, 4, 3)):
+    With inference (runtime.inference_cnn), a no-grad call in eval mode on the CPU (acting, evaluating) runs a
+    `FrozenCopy` of the layers, the same maths to float rounding; training and every call with grad run them eagerly."""
+
+    def __init__(self, height: int, width: int, channels=(32, 64, 128), kernels=(9, 7, 5), strides=(5, 4, 3),
+                 inference: bool = True):
         super().__init__()
+        self.frozen = FrozenCopy("PolicyCNN", "eager", inference)
         layers, cin, h, w = [], 3, height, width
         self._single = {}  # index in self.net of a padded conv with one output position: (its input's h, w)
         for c, k, s in zip(channels, kernels, strides):
@@ -173,6 +210,11 @@ class PolicyCNN(nn.Module):
         self.out_dim = cin * h * w
 
     def forward(self, x_uint8):
+        """uint8 [B, H, W, 3] -> [B, out_dim]."""
+        fast = self.frozen.get(self, x_uint8)
+        return self.eager(x_uint8) if fast is None else fast(x_uint8)
+
+    def eager(self, x_uint8):
         x = to_chw(x_uint8)
         for i, layer in enumerate(self.net):
             if i in self._single:
@@ -392,7 +434,7 @@ def needs_view_features(policy: nn.Module) -> bool:
 def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     """kind: 'explore' | 'navigate' (SMB attention), 'explore_nomem' | 'navigate_ff' (feed-forward)."""
     pc, ec = cfg.policy, cfg.env
-    cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides)
+    cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides, cfg.runtime.inference_cnn)
     g_dim = mem_dim if pc.see_g and kind.startswith("navigate") else 0  # the SMB holds g features: g's size
     distance = cfg.ppo.distance_coef > 0 and kind.startswith("navigate")
     if kind in ("explore", "navigate"):

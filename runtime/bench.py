@@ -86,22 +86,49 @@ def bench_env(house=0, steps: int = 600, sizes=((160, 120), (64, 64))) -> dict:
     return out
 
 
-def _g_speedup(rnet, embed, obs, batches, repeats: int) -> dict:
-    """Eager g's time over `embed`'s per call, per batch size: medians of 5 alternating rounds of `repeats` calls."""
+def _speedup(eager, fast, inputs: dict, repeats: int) -> dict:
+    """eager's time over fast's per call, for each key's input arguments: medians of 5 alternating rounds of `repeats`
+    calls (no grad)."""
     out = {}
     with torch.no_grad():
-        for b in batches:
-            x = torch.from_numpy(np.stack([obs] * b))
-            embed(x)  # warm-up: the optimised copy is built on its first call
-            rnet.embed(x)
-            eager, fast = [], []
+        for key, args in inputs.items():
+            fast(*args)  # warm-up: an optimised copy is built on its first call
+            eager(*args)
+            times = {eager: [], fast: []}
             for _ in range(5):
-                for fn, times in ((rnet.embed, eager), (embed, fast)):
+                for fn in (eager, fast):
                     t0 = time.perf_counter()
                     for _ in range(repeats):
-                        fn(x)
-                    times.append(time.perf_counter() - t0)
-            out[f"batch_{b}"] = round(float(np.median(eager) / np.median(fast)), 3)
+                        fn(*args)
+                    times[fn].append(time.perf_counter() - t0)
+            out[key] = round(float(np.median(times[eager]) / np.median(times[fast])), 3)
+    return out
+
+
+def _with_eager_cnn(policy):
+    """policy's forward with its CNN run eagerly (its FrozenCopy switched off for the call)."""
+    def call(*args):
+        frozen = policy.cnn.frozen
+        was, frozen.enabled = frozen.enabled, False
+        try:
+            return policy(*args)
+        finally:
+            frozen.enabled = was
+    return call
+
+
+def _policy_speedup(cfg, mem_dim: int, obs: np.ndarray, repeats: int) -> dict:
+    """Each SMB policy's step with its CNN eager over the step as it acts (runtime.inference_cnn), at one env and at
+    an actor's batch, against 100 SMB entries; the navigation policy runs the CNN on the view and on the goal."""
+    out = {}
+    for kind in ("explore", "navigate"):
+        pol = make_policy(kind, cfg, mem_dim).eval()
+        inputs = {}
+        for b in (1, cfg.runtime.envs_per_actor):
+            x = torch.from_numpy(np.stack([obs] * b))[:, None]
+            mem, steps = torch.randn(b, 100, mem_dim), torch.arange(100).repeat(b, 1)
+            inputs[f"batch_{b}"] = (x, torch.full((b, 1), 100), mem, steps) + ((x,) if kind == "navigate" else ())
+        out[kind] = _speedup(_with_eager_cnn(pol), pol, inputs, repeats)
     return out
 
 
@@ -127,8 +154,9 @@ def synthetic_ppo_batch(cfg, E: int, T: int, J: int, feat_dim: int, generator=No
 def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: int = 1) -> dict:
     """Per preset: steps/s of one actor step (g as the agent runs it, novelty against 100 and 500 entries, policy)
     with each part's share; `g_inference_speedup`, eager g's time over the agent's (`nets.InferenceG`) at one view
-    and at an actor's batch (runtime.envs_per_actor), alternating the two; and learner samples/s of one PPO update
-    on a batch of the preset's episode length."""
+    and at an actor's batch (runtime.envs_per_actor), alternating the two; `policy_cnn_inference_speedup`, each SMB
+    policy's step with an eager CNN over the step as it acts (its `nets.FrozenCopy`), the same way; and learner
+    samples/s of one PPO update on a batch of the preset's episode length."""
     torch.set_num_threads(threads)
     out = {"threads": threads}
     for name in presets:
@@ -139,7 +167,10 @@ def bench_agent(presets=("tiny", "cpu", "paper"), repeats: int = 30, threads: in
         obs = np.random.default_rng(0).integers(0, 255, (e.height, e.width, 3), dtype=np.uint8)
         x = torch.from_numpy(obs)[None]
         embed = InferenceG(rnet, cfg.runtime.inference_g)
-        res = {"g_inference_speedup": _g_speedup(rnet, embed, obs, (1, cfg.runtime.envs_per_actor), repeats)}
+        res = {"g_inference_speedup": _speedup(rnet.embed, embed, {
+            f"batch_{b}": (torch.from_numpy(np.stack([obs] * b)),) for b in (1, cfg.runtime.envs_per_actor)}, repeats)}
+        if cfg.runtime.inference_cnn:
+            res["policy_cnn_inference_speedup"] = _policy_speedup(cfg, rnet.feat_dim, obs, repeats)
         for size in (100, 500):
             mem = SceneMemory(rnet, tau=1.0, capacity=max(size, cfg.memory.capacity), obs_shape=obs.shape)
             with torch.no_grad():

@@ -235,7 +235,7 @@ def test_inference_g_equals_eager_g_and_follows_new_weights():
         for batch in (x[:1], x):
             ref = r.embed(batch)
             got = fast(batch)
-            assert fast._fast is not None  # the optimised copy ran, not a silent fall-back to eager g
+            assert fast.frozen._fast is not None  # the optimised copy ran, not a silent fall-back to eager g
             assert torch.allclose(got, ref, rtol=1e-4, atol=1e-4 * ref.abs().max().item())
         before = fast(x)
         r.load_state_dict(_rnet_with_bn_stats(7).state_dict())  # new weights, as an actor's broadcast brings
@@ -256,4 +256,70 @@ def test_inference_g_is_eager_g_when_training_with_grad_or_disabled():
     with torch.no_grad():
         fast = InferenceG(r)
         assert torch.equal(fast(x), twin.embed(x))
-    assert fast._fast is None
+    assert fast.frozen._fast is None
+
+
+def _cnn_input(n, seed=1):
+    return torch.randint(0, 255, (n, 64, 64, 3), dtype=torch.uint8, generator=torch.Generator().manual_seed(seed))
+
+
+def test_policy_cnn_acts_through_its_frozen_copy_and_follows_new_weights():
+    """Without grad in eval mode (acting, evaluating) the policy CNN runs its frozen copy: eager mode's output to float
+    rounding at any batch, and, after new weights arrive in place (a broadcast), the new weights' output."""
+    torch.manual_seed(0)
+    cnn = PolicyCNN(64, 64).eval()
+    x = _cnn_input(3)
+    with torch.no_grad():
+        for batch in (x[:1], x):
+            got, ref = cnn(batch), cnn.eager(batch)
+            assert cnn.frozen._fast is not None  # the copy ran, not a silent fall-back to eager mode
+            assert torch.allclose(got, ref, rtol=1e-5, atol=1e-5 * ref.abs().max().item())
+        before = cnn(x)
+        torch.manual_seed(7)
+        cnn.load_state_dict(PolicyCNN(64, 64).state_dict())
+        after, ref = cnn(x), cnn.eager(x)
+    assert not torch.allclose(after, before, atol=1e-3)
+    assert torch.allclose(after, ref, rtol=1e-5, atol=1e-5 * ref.abs().max().item())
+
+
+def test_policy_cnn_trains_eagerly_and_its_copy_is_not_state():
+    """With grad or in training mode the CNN runs eagerly (gradients reach its weights, the same numbers bit for
+    bit); the copy adds nothing to the state dict, and a deep copy or a pickle starts without it."""
+    import pickle
+
+    torch.manual_seed(0)
+    cnn = PolicyCNN(64, 64).eval()
+    x = _cnn_input(2)
+    got = cnn(x)
+    assert got.requires_grad and torch.equal(got, cnn.eager(x))
+    with torch.no_grad():
+        cnn(x)  # builds the copy
+    assert cnn.frozen._fast is not None
+    assert set(cnn.state_dict()) == set(PolicyCNN(64, 64).state_dict())
+    for twin in (copy.deepcopy(cnn), pickle.loads(pickle.dumps(cnn))):
+        assert twin.frozen._fast is None and twin.frozen.enabled
+        with torch.no_grad():
+            assert torch.allclose(twin(x), cnn(x), atol=1e-5)
+    with torch.no_grad():
+        assert torch.equal(cnn.train()(x), cnn.eager(x))
+        off = PolicyCNN(64, 64, inference=False).eval()
+        off(x)
+        assert off.frozen._fast is None
+
+
+def test_a_policy_acts_through_its_frozen_cnn_as_configured():
+    """make_policy builds the CNN with runtime.inference_cnn: the policy's logits match eager mode's to float
+    rounding, and false runs it eagerly."""
+    cfg = preset("cpu")
+    for on in (True, False):
+        cfg.runtime.inference_cnn = on
+        torch.manual_seed(0)
+        pol = make_policy("navigate", cfg, mem_dim=16).eval()
+        obs = _cnn_input(2)[:, None]
+        t, mem, mem_step = torch.tensor([[3], [3]]), torch.randn(2, 2, 16), torch.tensor([[0, 1], [0, -1]])
+        with torch.no_grad():
+            logits, _ = pol(obs, t, mem, mem_step, obs.flip(0))
+            pol.cnn.frozen.enabled = False
+            ref, _ = pol(obs, t, mem, mem_step, obs.flip(0))
+        assert (pol.cnn.frozen._fast is not None) == on
+        assert torch.allclose(logits, ref, atol=1e-5)
