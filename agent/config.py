@@ -304,8 +304,9 @@ class RuntimeConfig:
     inference_cnn: bool = True
     """The policies' CNN (and SPTM's) runs through a frozen, optimised copy (`nets.FrozenCopy`) wherever it is called
     without grad in eval mode on the CPU: acting and evaluating, not the PPO update. A policy step ran 1.2x
-    (exploration) and 1.35x (navigation) faster at an actor's 2 envs, the exploration stage 1.07x end to end
-    (docs/results/throughput_cpu_h2/, session 42); false: eagerly everywhere. The two agree to float rounding."""
+    (exploration) and 1.35x (navigation) faster at an actor's 2 envs, the exploration stage 1.07x end to end, the
+    evaluation 0.99x (docs/results/throughput_cpu_h2/, session 42); false: eagerly everywhere. The two agree to float
+    rounding."""
     checkpoint_every: int = 10
     """Learner checkpoints every this many PPO updates (and at each stage end)."""
     send_queue: int = 64
