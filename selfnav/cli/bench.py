@@ -82,7 +82,8 @@ def add_commands(sub) -> None:
     be.add_argument("--json", action="store_true", help="print JSON")
     be.set_defaults(fn=cmd_bench_env)
     ba = bench.add_parser("agent", help="actor step (g, novelty at 100/500 entries, policy), eager g's time over "
-                           "the agent's optimised g, and PPO throughput")
+                           "the agent's optimised g, a policy step's with an eager CNN over its frozen one, and PPO "
+                           "throughput")
     ba.add_argument("--presets", default="tiny,cpu,paper", help="comma-separated presets (default tiny,cpu,paper)")
     ba.add_argument("--threads", type=at_least_one, default=1, help="torch threads (an actor uses 1; default 1)")
     ba.add_argument("--json", action="store_true")
