@@ -131,7 +131,9 @@ def broadcast_latency(cfg: Config, n: int = 20) -> dict:
 
 def stage_sps(rows: list[dict]) -> dict:
     """End-to-end env steps/s of the exploration and navigation stages (collection and PPO together) from a run's
-    metrics rows: each stage from the last row before it to its own last row."""
+    metrics rows: each stage from the last row before it to its own last row. The rows count the steps the learner
+    receives, so the navigation stage's are those of its navigation phase only: its actors also step the
+    stages.nav_explore_steps of each episode's exploration phase, which never go on the wire."""
     out = {}
     prev = next(r for r in rows if r["stage"] == "rnet")
     for stage in ("explore", "navigate"):
