@@ -35,9 +35,10 @@ def get_eval_set(path: str, env, house, n: int) -> EvalSet:
 
 def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None = None,
              coverage_episodes: int | None = None, seed: int = 0, quiet: bool = False, navigate: bool = True,
-             observer=None) -> dict:
+             observer=None, wrong_goals: bool = False) -> dict:
     """Coverage of `coverage_episodes` (default stages.coverage_episodes) exploration episodes and (navigate=True)
-    the navigation protocol; observer(env, eval_set) -> an observer of navigation_eval (recordings)."""
+    the navigation protocol; observer(env, eval_set) -> an observer of navigation_eval (recordings); wrong_goals:
+    navigation_eval's control, each goal shown another goal's view."""
     env = eval_env(house, cfg)
     es = get_eval_set(eval_set_path, env, house, n_goals or cfg.stages.eval_goals)
     st = cfg.stages
@@ -48,7 +49,8 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
         with progress_bar(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal",
                   disable=quiet) as bar:
             nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar,
-                                  observer=observer(env, es) if observer is not None else None)
+                                  observer=observer(env, es) if observer is not None else None,
+                                  wrong_goals=wrong_goals)
     env.close()
     return {"house": str(house), "preset": cfg.preset, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
             "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, **nav}
@@ -56,27 +58,33 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
 
 def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, seed: int = 0,
              random_baseline: bool = False, quiet: bool = False, observer=None, checkpoint: str | None = None,
-             goal_blind: bool = False, greedy: bool = False) -> dict:
+             goal_blind: bool = False, greedy: bool = False, wrong_goals: bool = False) -> dict:
     """Evaluate the run's final policies (or those of `checkpoint`, e.g. checkpoints/curve_00020.pt), Random, or
     (goal_blind) the run's explorer in the navigation phase too, never shown the goal, on its house; greedy takes
-    each policy's most likely action instead of sampling one. The result goes to RUN/eval.json (eval_random.json,
-    or eval[_<checkpoint name>][_goal_blind][_greedy].json)."""
-    if random_baseline and (checkpoint is not None or goal_blind or greedy):
-        flag = "--checkpoint" if checkpoint is not None else "--goal-blind" if goal_blind else "--greedy"
+    each policy's most likely action instead of sampling one; wrong_goals shows the navigator, for each goal, the
+    view of the goal half the set away (success still measured at its own goal). The result goes to RUN/eval.json
+    (eval_random.json, or eval[_<checkpoint name>][_goal_blind][_greedy][_wrong_goals].json)."""
+    if random_baseline and (checkpoint is not None or goal_blind or greedy or wrong_goals):
+        flag = ("--checkpoint" if checkpoint is not None else "--goal-blind" if goal_blind else
+                "--greedy" if greedy else "--wrong-goals")
         raise ValueError(f"--random and {flag} exclude each other: Random has no policy")
+    if goal_blind and wrong_goals:
+        raise ValueError("--goal-blind and --wrong-goals exclude each other: a goal-blind agent sees no goal")
     agent = RandomAgent(seed) if random_baseline else PolicyAgent.from_run(run, seed=seed, checkpoint=checkpoint,
                                                                           goal_blind=goal_blind, greedy=greedy)
     house = run_house(run)
     res = evaluate(agent, agent_cfg(run), house, eval_set or os.path.join(run, "evalset.npz"), n_goals, seed=seed,
-                   quiet=quiet, observer=observer)
+                   quiet=quiet, observer=observer, wrong_goals=wrong_goals)
     res["run"] = run
     res["method"] = "random" if random_baseline else "goal_blind" if goal_blind else "ours"
     res["greedy"] = greedy
+    res["wrong_goals"] = wrong_goals
     if checkpoint is not None:
         res["checkpoint"] = checkpoint
     stem = "eval" if checkpoint is None else f"eval_{os.path.splitext(os.path.basename(checkpoint))[0]}"
     name = ("eval_random.json" if random_baseline else
-            f"{stem}{'_goal_blind' if goal_blind else ''}{'_greedy' if greedy else ''}.json")
+            f"{stem}{'_goal_blind' if goal_blind else ''}{'_greedy' if greedy else ''}"
+            f"{'_wrong_goals' if wrong_goals else ''}.json")
     atomic_write_text(os.path.join(run, name), json.dumps(res, indent=1))
     return res
 

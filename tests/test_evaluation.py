@@ -85,6 +85,24 @@ def test_goal_switching_protocol(env, tmp_path):
     assert stuck["success"] == sum(r["shortest_m"] <= 1.0 for r in stuck["goals"]) / 4
 
 
+def test_wrong_goals_show_each_goal_the_view_half_the_set_away(env):
+    """eval --wrong-goals, the control for goal use: goal g of N is shown goal (g + N // 2) mod N's view, while
+    success is still measured at goal g. The oracle walks to whatever view it is shown, so with the wrong views it
+    arrives at the wrong goals, and its successes are those where it passed within 1 m of the true one."""
+    es = make_eval_set(env, 1, n=4, seed=3)
+    acted = lambda res: [r["goal"] for r in res["goals"] if r["steps"] > 0]  # noqa: E731 (a goal given where
+    seen = _Switching(OracleAgent(env), es)  # the agent stands is reached without a step, so no view is shown)
+    right = navigation_eval(env, seen, es, explore_steps=3, nav_steps=400)
+    assert seen.shown == acted(right) and len(seen.shown) >= 3 and right["success"] == 1.0
+    seen = _Switching(OracleAgent(env), es)
+    wrong = navigation_eval(env, seen, es, explore_steps=3, nav_steps=400, wrong_goals=True)
+    assert seen.shown == [(g + 2) % 4 for g in acted(wrong)] and len(seen.shown) >= 3
+    assert [r["goal"] for r in wrong["goals"]] == [0, 1, 2, 3]
+    assert wrong["success"] < 1.0 and wrong["spl"] < right["spl"]
+    with pytest.raises(ValueError, match="at least 2 goals, not 1"):
+        navigation_eval(env, Stuck(), es.head(1), explore_steps=0, nav_steps=5, wrong_goals=True)
+
+
 def test_pursue_goal_stops_on_arrival_or_at_its_step_budget(env):
     base = env.unwrapped
     es = make_eval_set(env, 1, n=3, seed=3)
@@ -111,6 +129,7 @@ class _Switching:
 
     def __init__(self, oracle, es):
         self.oracle, self.es = oracle, es
+        self.shown = []  # the index of each goal view shown, once per change
 
     def reset(self):
         pass
@@ -119,6 +138,8 @@ class _Switching:
         if goal_view is not None:
             i = next(k for k, v in enumerate(self.es.views) if np.array_equal(v, goal_view))
             self.oracle.goal = self.es.states[i]
+            if not self.shown or self.shown[-1] != i:
+                self.shown.append(i)
         return self.oracle.act(obs, t, goal_view)
 
 
@@ -206,15 +227,16 @@ def test_metrics_take_plain_lists_and_edge_cases_by_hand():
     assert seeded_standard_error([[], []]) is None
 
 
-def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights(tmp_path):
+def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights(tmp_path, capsys):
     import json
     import os
-    import subprocess
     import sys
+    from types import SimpleNamespace
 
     import torch
 
     from selfnav.agent.config import preset
+    from selfnav.cli import main
     from selfnav.evaluation.agents import PolicyAgent
     from selfnav.evaluation.run_eval import eval_run
     from selfnav.runtime.runs import run_debug
@@ -225,7 +247,17 @@ def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights
     assert os.path.exists(snap)
 
     def selfnav(*args):
-        return subprocess.run([sys.executable, "-m", "selfnav", "eval", run, *args], capture_output=True, text=True)
+        """`selfnav eval RUN ARGS` in this process (a subprocess per call took seconds of imports each)."""
+        capsys.readouterr()
+        threads = torch.get_num_threads()
+        try:
+            rc = main(["eval", run, *args])
+        except SystemExit as e:  # as the interpreter exits: a message is printed to stderr, status 1
+            rc = e.code if e.code is None or isinstance(e.code, int) else print(e.code, file=sys.stderr) or 1
+        finally:
+            torch.set_num_threads(threads)  # eval sets --threads for the process
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=rc or 0, stdout=out, stderr=err)
 
     r = selfnav("--checkpoint", snap, "--json")
     assert r.returncode == 0, r.stderr
@@ -254,6 +286,15 @@ def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights
     saved = json.load(open(os.path.join(run, "eval_greedy.json")))
     assert saved["greedy"] is True and json.loads(r.stdout)["spl"] == saved["spl"]
     assert json.load(open(os.path.join(run, "eval_goal_blind.json")))["greedy"] is False
+    r = selfnav("--wrong-goals", "--random")
+    assert r.returncode == 1 and "--random and --wrong-goals exclude each other" in r.stderr
+    r = selfnav("--wrong-goals", "--goal-blind")
+    assert r.returncode == 1 and "--goal-blind and --wrong-goals exclude each other" in r.stderr
+    r = selfnav("--wrong-goals", "--json")
+    assert r.returncode == 0, r.stderr
+    saved = json.load(open(os.path.join(run, "eval_wrong_goals.json")))
+    assert saved["wrong_goals"] is True and json.loads(r.stdout)["spl"] == saved["spl"]
+    assert json.load(open(os.path.join(run, "eval_greedy.json")))["wrong_goals"] is False
 
 
 def _untrained_agents():

@@ -33,7 +33,7 @@ def cmd_eval(a) -> int:
     try:
         res = eval_run(a.run, eval_set=a.eval_set, n_goals=a.goals, seed=a.seed, random_baseline=a.random,
                        quiet=a.json, observer=Observers(*recorders) if recorders else None, checkpoint=a.checkpoint,
-                       goal_blind=a.goal_blind, greedy=a.greedy)
+                       goal_blind=a.goal_blind, greedy=a.greedy, wrong_goals=a.wrong_goals)
     except ValueError as e:  # flags that exclude each other, an eval set of another house
         raise SystemExit(f"selfnav eval: {e}")
     finally:
@@ -143,6 +143,10 @@ def add_commands(sub) -> None:
     ev.add_argument("--greedy", action="store_true",
                     help="take each policy's most likely action instead of sampling one as training does (the "
                     "paper does not say which it evaluates); the result goes to RUN/eval[...]_greedy.json")
+    ev.add_argument("--wrong-goals", action="store_true",
+                    help="a control: show the navigator, for each goal, the view of the goal half the eval set away, "
+                    "success still measured at its own goal (how much of the score comes from the goal view); the "
+                    "result goes to RUN/eval[...]_wrong_goals.json")
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--threads", type=at_least_one, default=2)
     ev.add_argument("--json", action="store_true")
