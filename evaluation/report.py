@@ -14,10 +14,10 @@ from selfnav.evaluation.metrics import breakdown, goal_columns, margin_se, seede
 from selfnav.evaluation.targets import scale_targets, targets_markdown
 from selfnav.storage.atomic import atomic_write_text
 
-NAV_ROWS = ("random", "goal_blind", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
+NAV_ROWS = ("random", "goal_blind", "wrong_goals", "sptm", "supervised_nav", "ours_sparse", "ours_dense")
 EXPLORE_ROWS = ("random", "ec", "no_memory", "ours_dense", "supervised_explore")
 LABELS = {"sptm": "SPTM", "ours_dense": "Ours-dense", "ours_sparse": "Ours-sparse", "supervised_nav": "Supervised", "random": "Random",
-          "goal_blind": "Explorer, goal ignored",
+          "goal_blind": "Explorer, goal ignored", "wrong_goals": "Ours-dense, wrong goals",
           "ec": "EC", "no_memory": "No memory (discrete)", "supervised_explore": "Supervised (oracle)"}
 
 

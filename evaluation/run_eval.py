@@ -53,7 +53,7 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
                                   wrong_goals=wrong_goals)
     env.close()
     return {"house": str(house), "preset": cfg.preset, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
-            "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, **nav}
+            "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, "wrong_goals": wrong_goals, **nav}
 
 
 def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, seed: int = 0,
@@ -78,7 +78,6 @@ def eval_run(run: str, eval_set: str | None = None, n_goals: int | None = None, 
     res["run"] = run
     res["method"] = "random" if random_baseline else "goal_blind" if goal_blind else "ours"
     res["greedy"] = greedy
-    res["wrong_goals"] = wrong_goals
     if checkpoint is not None:
         res["checkpoint"] = checkpoint
     stem = "eval" if checkpoint is None else f"eval_{os.path.splitext(os.path.basename(checkpoint))[0]}"

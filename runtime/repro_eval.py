@@ -52,14 +52,16 @@ def run_job(job: tuple, house, base: Config, es_path: str, curve_es_path: str, s
             agent, cfg = RandomAgent(seed), base
         elif name == "sptm":
             agent, cfg = load_sptm(os.path.join(folder, "sptm", "sptm.pt"), seed=seed), base
-        elif name == "goal_blind":
-            agent = PolicyAgent.from_run(os.path.join(folder, "ours_dense"), seed=seed, goal_blind=True)
-            cfg = agent.cfg
+        elif name in ("goal_blind", "wrong_goals"):  # the reference rows: ours_dense's policies, another way
+            agent = PolicyAgent.from_run(os.path.join(folder, "ours_dense"), seed=seed,
+                                         goal_blind=name == "goal_blind")
+            agent.name, cfg = name, agent.cfg
         else:
             agent = PolicyAgent.from_run(os.path.join(folder, name), seed=seed)
             agent.name, cfg = name, agent.cfg
         # exploration-only runs are measured by coverage alone
-        res = evaluate(agent, cfg, house, es_path, quiet=True, navigate=name in navigate_methods)
+        res = evaluate(agent, cfg, house, es_path, quiet=True, navigate=name in navigate_methods,
+                       wrong_goals=name == "wrong_goals")
         res["eval_s"] = round(time.time() - t0, 1)
         atomic_write_text(eval_path(folder, name), json.dumps(res, indent=1))
     elif kind == "curve":

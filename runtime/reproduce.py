@@ -15,6 +15,9 @@ that the stage they differ in is compared on the same footing):
                         trained; `eval --goal-blind`): how much of a score comes from moving as the explorer does.
                         Made wherever ours_dense's final checkpoint is; a seed counts as finished without it, and
                         the report has its row when every seed of a house has it
+    wrong_goals         ours_dense shown, for each goal, the view of the goal half the eval set away, success still
+                        measured at its own goal (`eval --wrong-goals`): what the goal view is worth to it. Made,
+                        and reported, as goal_blind is
 
 Finished runs (checkpoints/final.pt) and evaluations (eval.json) are reused when the command is run again; a house
 and seed with every method evaluated is reused without its checkpoints. With an archive (`--archive DIR`,
@@ -48,7 +51,7 @@ from selfnav.sim.evalset import EvalSet
 from selfnav.storage.atomic import atomic_write_text
 
 NAV_METHODS = ("ours_dense", "ours_sparse", "supervised_nav", "sptm", "random")
-REFERENCE_METHODS = ("goal_blind",)
+REFERENCE_METHODS = ("goal_blind", "wrong_goals")
 """Evaluated from another method's run, not trained, and not needed for a seed to count as finished."""
 EXPLORE_METHODS = ("ours_dense", "ec", "no_memory", "supervised_explore")
 METHODS = {

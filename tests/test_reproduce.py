@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from selfnav.evaluation.report import EXPLORE_ROWS, NAV_ROWS
-from selfnav.runtime.reproduce import METHODS, StaleRunError, reproduce
+from selfnav.runtime.reproduce import METHODS, REFERENCE_METHODS, StaleRunError, reproduce
 
 
 def test_reproduce_tiny_writes_a_complete_report(tmp_path):
@@ -44,8 +44,11 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     assert all(v > 0 for v in parts.values()) and sum(parts.values()) <= wall  # the parts ran one after another
     md = open(os.path.join(out, "report.md")).read()
     for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total",
-                  "memory graph"):
+                  "memory graph", "Explorer, goal ignored", "Ours-dense, wrong goals"):
         assert label in md
+    wrong = json.load(open(os.path.join(out, "house_1", "wrong_goals", "eval.json")))  # ours_dense's weights, each
+    assert wrong["wrong_goals"] is True and wrong["n_goals"] == 3  # goal shown another's view
+    assert not json.load(open(os.path.join(out, "house_1", "ours_dense", "eval.json")))["wrong_goals"]
     # learning curves: each navigation method's snapshots (before and after its one update) on 2 fixed goals
     for m in ("ours_dense", "ours_sparse", "supervised_nav"):
         c = rep["nav_curves"][m]
@@ -118,11 +121,14 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     with pytest.raises(StaleRunError, match="stages.explore_updates"):
         reproduce("tiny", ["1"], str(tmp_path / "fresh2"), mode="debug", actors=1, quiet=True, seeds=2,
                   archive=arch, overrides=["stages.explore_updates=2"])
-    # evaluations in 2 worker processes give the numbers of one after another
+    # evaluations in 2 worker processes give the numbers of one after another (seed 1's 15 jobs: seed 0's would
+    # check the same again, at half the test's evaluation time)
     redo = str(tmp_path / "redo")
     shutil.copytree(out, redo)
-    for p in glob.glob(os.path.join(redo, "house_1", "**", "eval.json"), recursive=True) + \
-            glob.glob(os.path.join(redo, "house_1", "**", "curve.json"), recursive=True):
+    gone = glob.glob(os.path.join(redo, "house_1", "seed_1", "*", "eval.json")) + \
+        glob.glob(os.path.join(redo, "house_1", "seed_1", "*", "curve.json"))
+    assert len(gone) == len(set(METHODS) | {"sptm", "random", *REFERENCE_METHODS}) + 3  # each evaluation, 3 curves
+    for p in gone:
         os.remove(p)
     par = reproduce("tiny", ["1"], redo, mode="debug", actors=1, quiet=True, seeds=2, eval_workers=2)
     assert par["table"] == two["table"] and par["nav_curves"] == two["nav_curves"]
