@@ -1,9 +1,10 @@
 """Codec fuzzing with hypothesis: whatever bytes arrive, `decode` returns a message or raises ProtocolError, and it
 allocates no more than the message's own size.
 
-`make test` runs a fixed-seed profile (derandomized; SELFNAV_FUZZ_EXAMPLES examples per type and kind, default
-2500, 25,000 in all: at 5000 the header fuzz alone took 23-28 s per type on a slow host, and the suite 904 s, past
-the 15 minutes it must stay under). A longer, random one:
+`make test` runs a fixed-seed profile (derandomized: the same examples every run; SELFNAV_FUZZ_EXAMPLES examples
+per type and kind, default 1500, 15,000 in all: at 5000 the header fuzz alone took 23-28 s per type on a slow host,
+and the suite 904 s, past the 15 minutes it must stay under; at 2500 the fuzz took 105 s of a 908 s suite on a
+host at g 282 frames/s, docs/results/suite_time/). A longer, random one:
 `SELFNAV_FUZZ_EXAMPLES=100000 SELFNAV_FUZZ_RANDOM=1 pytest tests/test_fuzz.py -s`, which also prints the slowest
 decode and the peak memory seen (figures, not assertions: timings are benchmarks here).
 """
@@ -21,7 +22,7 @@ from hypothesis import strategies as st
 from selfnav.protocol.codec import _PRE, Message, ProtocolError, _pad, decode, encode, weights_checksum
 from selfnav.protocol.schema import REWARD_SOURCES
 
-EXAMPLES = int(os.environ.get("SELFNAV_FUZZ_EXAMPLES", "2500"))
+EXAMPLES = int(os.environ.get("SELFNAV_FUZZ_EXAMPLES", "1500"))
 PROFILE = settings(max_examples=EXAMPLES, derandomize=not os.environ.get("SELFNAV_FUZZ_RANDOM"), deadline=None,
                    database=None, suppress_health_check=list(HealthCheck))
 

@@ -121,15 +121,16 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     with pytest.raises(StaleRunError, match="stages.explore_updates"):
         reproduce("tiny", ["1"], str(tmp_path / "fresh2"), mode="debug", actors=1, quiet=True, seeds=2,
                   archive=arch, overrides=["stages.explore_updates=2"])
-    # evaluations in 2 worker processes give the numbers of one after another (seed 1's 15 jobs: seed 0's would
-    # check the same again, at half the test's evaluation time)
+    # evaluations in 2 worker processes give the numbers of one after another: seed 1's navigation evaluations of
+    # each kind (a policy, a reference row, Random), a coverage-only one and one method's 2 curve snapshots, redone
+    # (redoing all 32 jobs of both seeds, as the test once did, checks the same with 4.6x the jobs)
     redo = str(tmp_path / "redo")
     shutil.copytree(out, redo)
-    gone = glob.glob(os.path.join(redo, "house_1", "seed_1", "*", "eval.json")) + \
-        glob.glob(os.path.join(redo, "house_1", "seed_1", "*", "curve.json"))
-    assert len(gone) == len(set(METHODS) | {"sptm", "random", *REFERENCE_METHODS}) + 3  # each evaluation, 3 curves
+    gone = [os.path.join(redo, "house_1", "seed_1", m, "eval.json") for m in ("ours_dense", "wrong_goals", "random",
+                                                                               "ec")]
+    gone.append(os.path.join(redo, "house_1", "seed_1", "ours_sparse", "curve.json"))
     for p in gone:
-        os.remove(p)
+        os.remove(p)  # each is there: a missing one fails here
     par = reproduce("tiny", ["1"], redo, mode="debug", actors=1, quiet=True, seeds=2, eval_workers=2)
     assert par["table"] == two["table"] and par["nav_curves"] == two["nav_curves"]
     assert par["coverage_m2"] == two["coverage_m2"] and par["per_goal"] == two["per_goal"]
