@@ -46,8 +46,9 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
     for label in ("Random", "SPTM", "Supervised", "Ours-sparse", "Ours-dense", "EC", "No memory", "claims", "total",
                   "memory graph", "Explorer, goal ignored", "Ours-dense, wrong goals"):
         assert label in md
-    wrong = json.load(open(os.path.join(out, "house_1", "wrong_goals", "eval.json")))  # ours_dense's weights, each
-    assert wrong["wrong_goals"] is True and wrong["n_goals"] == 3  # goal shown another's view
+    # the reference row: ours_dense's policies, each goal shown another goal's view
+    wrong = json.load(open(os.path.join(out, "house_1", "wrong_goals", "eval.json")))
+    assert wrong["wrong_goals"] is True and wrong["n_goals"] == 3
     assert not json.load(open(os.path.join(out, "house_1", "ours_dense", "eval.json")))["wrong_goals"]
     # learning curves: each navigation method's snapshots (before and after its one update) on 2 fixed goals
     for m in ("ours_dense", "ours_sparse", "supervised_nav"):
@@ -123,7 +124,7 @@ def test_reproduce_tiny_writes_a_complete_report(tmp_path):
                   archive=arch, overrides=["stages.explore_updates=2"])
     # evaluations in 2 worker processes give the numbers of one after another: seed 1's navigation evaluations of
     # each kind (a policy, a reference row, Random), a coverage-only one and one method's 2 curve snapshots, redone
-    # (redoing all 32 jobs of both seeds, as the test once did, checks the same with 4.6x the jobs)
+    # (6 jobs: redoing all 32 of both seeds, as the test once did, checks the same with 5.3x the jobs)
     redo = str(tmp_path / "redo")
     shutil.copytree(out, redo)
     gone = [os.path.join(redo, "house_1", "seed_1", m, "eval.json") for m in ("ours_dense", "wrong_goals", "random",
