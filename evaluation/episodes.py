@@ -83,15 +83,10 @@ def pursue_goal(env, agent, obs, t: int, goal, view, max_steps: int, on_step=Non
 
 
 def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps: int, seed: int = 0,
-                    progress=None, observer=None, wrong_goals: bool = False) -> dict:
+                    progress=None, observer=None) -> dict:
     """The protocol above over every goal of `evalset`. observer (optional, e.g. a Rerun recording) is told of
     every episode start `episode(k, env)`, every step `step(t, obs, env, goal_index, action)` (goal_index None while
-    exploring; env the unwrapped env, for ground truth) and every finished goal `goal_done(record, goal_state)`.
-    wrong_goals (a control: how much of a score comes from the goal view): the agent is shown, for goal g, the view
-    of goal (g + N // 2) mod N of the set's N, while success and SPL are still measured at goal g."""
-    if wrong_goals and len(evalset) < 2:
-        raise ValueError(f"wrong goals need an eval set of at least 2 goals, not {len(evalset)}")
-    shift = len(evalset) // 2 if wrong_goals else 0
+    exploring; env the unwrapped env, for ground truth) and every finished goal `goal_done(record, goal_state)`."""
     base = env.unwrapped
     records = []
     g = 0
@@ -110,7 +105,7 @@ def navigation_eval(env, agent, evalset: EvalSet, explore_steps: int, nav_steps:
                 observer.step(t, obs, base, None, action)
         steps_left = nav_steps
         while steps_left > 0 and g < len(evalset):
-            goal, view = evalset.states[g], evalset.views[(g + shift) % len(evalset)]
+            goal, view = evalset.states[g], evalset.views[g]
             on_step = None if observer is None else (lambda t, obs, a, g=g: observer.step(t, obs, base, g, a))
             obs, t, trial = pursue_goal(env, agent, obs, t, goal, view, steps_left, on_step)
             steps_left -= trial["steps"]

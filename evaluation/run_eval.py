@@ -38,9 +38,11 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
              observer=None, wrong_goals: bool = False) -> dict:
     """Coverage of `coverage_episodes` (default stages.coverage_episodes) exploration episodes and (navigate=True)
     the navigation protocol; observer(env, eval_set) -> an observer of navigation_eval (recordings); wrong_goals:
-    navigation_eval's control, each goal shown another goal's view."""
+    the control where each goal is shown another goal's view (`EvalSet.with_wrong_views`, recordings included)."""
     env = eval_env(house, cfg)
     es = get_eval_set(eval_set_path, env, house, n_goals or cfg.stages.eval_goals)
+    if wrong_goals:
+        es = es.with_wrong_views()
     st = cfg.stages
     coverage_episodes = coverage_episodes or st.coverage_episodes
     covs = [explore_episode(env, agent, st.nav_explore_steps, seed=seed + k)[0] for k in range(coverage_episodes)]
@@ -49,8 +51,7 @@ def evaluate(agent, cfg: Config, house, eval_set_path: str, n_goals: int | None 
         with progress_bar(total=len(es), desc=f"navigate ({getattr(agent, 'name', 'agent')})", unit="goal",
                   disable=quiet) as bar:
             nav = navigation_eval(env, agent, es, st.nav_explore_steps, st.nav_steps, seed=seed, progress=bar,
-                                  observer=observer(env, es) if observer is not None else None,
-                                  wrong_goals=wrong_goals)
+                                  observer=observer(env, es) if observer is not None else None)
     env.close()
     return {"house": str(house), "preset": cfg.preset, "explore_steps": st.nav_explore_steps, "nav_steps": st.nav_steps,
             "coverage_m2": float(np.mean(covs)), "coverage_m2_episodes": covs, "wrong_goals": wrong_goals, **nav}

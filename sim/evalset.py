@@ -29,6 +29,14 @@ class EvalSet:
         """The first n goals (a small fixed evaluation, e.g. for learning curves)."""
         return EvalSet(self.house, self.views[:n], self.states[:n], self.yaws[:n], self.start_distance[:n])
 
+    def with_wrong_views(self) -> "EvalSet":
+        """The wrong-goal control's set (`eval --wrong-goals`): goal g keeps its state, heading and distance, with
+        the view of goal (g + N // 2) mod N, so an agent is shown another goal while it is scored at its own."""
+        if len(self) < 2:
+            raise ValueError(f"wrong goals need an eval set of at least 2 goals, not {len(self)}")
+        return EvalSet(self.house, np.roll(self.views, -(len(self) // 2), axis=0), self.states, self.yaws,
+                       self.start_distance)
+
     def save(self, path: str):
         arr = np.array([[s.x, s.y, s.layer] for s in self.states], float)
         meta = np.array(json.dumps({"format": FORMAT, "house": self.house}))

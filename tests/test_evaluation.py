@@ -86,21 +86,24 @@ def test_goal_switching_protocol(env, tmp_path):
 
 
 def test_wrong_goals_show_each_goal_the_view_half_the_set_away(env):
-    """eval --wrong-goals, the control for goal use: goal g of N is shown goal (g + N // 2) mod N's view, while
-    success is still measured at goal g. The oracle walks to whatever view it is shown, so with the wrong views it
-    arrives at the wrong goals, and its successes are those where it passed within 1 m of the true one."""
+    """eval --wrong-goals, the control for goal use (`EvalSet.with_wrong_views`): goal g of N is shown goal
+    (g + N // 2) mod N's view, while success is still measured at goal g. The oracle walks to whatever view it is
+    shown, so with the wrong views it arrives at the wrong goals, and its successes are those where it passed within
+    1 m of the true one."""
     es = make_eval_set(env, 1, n=4, seed=3)
     acted = lambda res: [r["goal"] for r in res["goals"] if r["steps"] > 0]  # noqa: E731 (a goal given where
     seen = _Switching(OracleAgent(env), es)  # the agent stands is reached without a step, so no view is shown)
     right = navigation_eval(env, seen, es, explore_steps=3, nav_steps=400)
     assert seen.shown == acted(right) and len(seen.shown) >= 3 and right["success"] == 1.0
-    seen = _Switching(OracleAgent(env), es)
-    wrong = navigation_eval(env, seen, es, explore_steps=3, nav_steps=400, wrong_goals=True)
+    seen = _Switching(OracleAgent(env), es)  # it names each view it is shown by its index in the true set
+    wrong_set = es.with_wrong_views()
+    assert wrong_set.states == es.states and np.array_equal(wrong_set.start_distance, es.start_distance)
+    wrong = navigation_eval(env, seen, wrong_set, explore_steps=3, nav_steps=400)
     assert seen.shown == [(g + 2) % 4 for g in acted(wrong)] and len(seen.shown) >= 3
     assert [r["goal"] for r in wrong["goals"]] == [0, 1, 2, 3]
     assert wrong["success"] < 1.0 and wrong["spl"] < right["spl"]
     with pytest.raises(ValueError, match="at least 2 goals, not 1"):
-        navigation_eval(env, Stuck(), es.head(1), explore_steps=0, nav_steps=5, wrong_goals=True)
+        es.head(1).with_wrong_views()
 
 
 def test_pursue_goal_stops_on_arrival_or_at_its_step_budget(env):
