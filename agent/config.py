@@ -132,6 +132,12 @@ class PolicyConfig:
     [CNN(x_t), CNN(x*)] must otherwise learn to form). False is the paper; a deviation for presets that choose it.
     The exploration policy has no goal and is unchanged. Measured under Ours-dense on house 2, three seeds: 13.1 ±
     2.1 SPL against the preset's 12.9 ± 1.5 (docs/results/nav_dev_h2/, session 29)."""
+    goal_reach: bool = False
+    """The navigation policies (SMB and feed-forward) also see R's own agreement of x_t with the goal: the last
+    hidden layer of f(g(x_t), g(x*)) and R(x_t, x*), from a copy of R's f frozen into the policy when the navigation
+    stage starts (nets.ReachAgreement). Self-supervised (R is the method's own); it hands the policy a comparison
+    of the two views that stage 1 has already learnt, which its CNN otherwise has to learn from the reward. False
+    is the paper; a deviation for presets that choose it."""
     recent_views: int = 0
     """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
     acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does

@@ -292,12 +292,43 @@ class MemoryTransformer(nn.Module):
         return self.ln2(e + self.drop(self.mlp(e)))
 
 
+class ReachAgreement(nn.Module):
+    """R's own comparison of a view with the goal, for a navigation policy (policy.goal_reach): from a frozen copy
+    of R's f, the last hidden layer of f(g(x_t), g(x*)) and R(x_t, x*) itself, [E*T, hidden + 1]. The copy is held
+    in buffers (no gradient, no optimiser: the policy cannot move it) and taken from R when the navigation stage
+    starts (`load_from`); until then it is zero and so is its output's hidden part."""
+
+    def __init__(self, g_dim: int, hidden: int):
+        super().__init__()
+        self.out_dim = hidden + 1
+        for name, shape in (("wa", (hidden, g_dim)), ("ba", (hidden,)), ("wb", (hidden, g_dim)),
+                            ("w2", (hidden, hidden)), ("b2", (hidden,)), ("w3", (1, hidden)), ("b3", (1,))):
+            self.register_buffer(name, torch.zeros(shape))
+
+    @torch.no_grad()
+    def load_from(self, rnet: ReachabilityNet) -> None:
+        hidden, second, last = rnet.f_a, rnet.f_rest[1], rnet.f_rest[3]
+        for buf, w in ((self.wa, hidden.weight), (self.ba, hidden.bias), (self.wb, rnet.f_b.weight),
+                       (self.w2, second.weight), (self.b2, second.bias), (self.w3, last.weight), (self.b3, last.bias)):
+            if buf.shape != w.shape:
+                raise ValueError(f"R's f does not fit policy.goal_reach's copy: {tuple(w.shape)} against "
+                                 f"{tuple(buf.shape)}")
+            buf.copy_(w)
+
+    def forward(self, g_x: torch.Tensor, g_goal: torch.Tensor) -> torch.Tensor:
+        h = F.relu(F.linear(g_x, self.wa, self.ba) + F.linear(g_goal, self.wb))
+        h = F.relu(F.linear(h, self.w2, self.b2))
+        return torch.cat([h, torch.sigmoid(F.linear(h, self.w3, self.b3))], -1)
+
+
 def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal_id=None,
-                 compare: bool = False) -> torch.Tensor:
+                 compare: bool = False, reach: ReachAgreement | None = None, show_g: bool = True) -> torch.Tensor:
     """c_t of eqs. 2 and 7: CNN(x_t), or [CNN(x_t), CNN(x*)] with a goal; with g features, each CNN output is
     followed by its view's g: [CNN(x_t), g(x_t), CNN(x*), g(x*)]. With compare (policy.goal_compare) and a goal,
     [CNN(x_t) * CNN(x*), |CNN(x_t) - CNN(x*)|] follow: the two views' agreement, which a linear layer on the
-    concatenation alone cannot form. obs [E, T, H, W, 3] -> [E*T, C].
+    concatenation alone cannot form. With reach (policy.goal_reach) and a goal, R's own agreement of the two views
+    follows last (ReachAgreement, from their g); show_g=False keeps the g features out of c_t otherwise, when only
+    reach reads them. obs [E, T, H, W, 3] -> [E*T, C].
 
     goal is each step's goal view [E, T, H, W, 3], or, with goal_id [E, T], the episodes' distinct goal views
     [E, G, H, W, 3] (goal_feat [E, G, D]) of which step t has goal_id[t]: the CNN then runs once per goal, not once
@@ -305,7 +336,7 @@ def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal
     E, T = obs.shape[:2]
     c_obs = cnn(obs.flatten(0, 1))
     parts = [c_obs]
-    if feat is not None:
+    if feat is not None and show_g:
         parts.append(feat.flatten(0, 1))
     if goal is not None:
         c_goal = cnn(goal.flatten(0, 1))
@@ -315,16 +346,27 @@ def policy_input(cnn: PolicyCNN, obs, goal=None, feat=None, goal_feat=None, goal
             if goal_feat is not None:
                 goal_feat = goal_feat[rows, goal_id]
         parts.append(c_goal)
-        if goal_feat is not None:
+        if goal_feat is not None and show_g:
             parts.append(goal_feat.flatten(0, 1))
         if compare:
             parts += [c_obs * c_goal, (c_obs - c_goal).abs()]
+        if reach is not None:
+            if feat is None or goal_feat is None:
+                raise ValueError("policy.goal_reach needs g(x_t) and g(x*) (feat, goal_feat)")
+            parts.append(reach(feat.flatten(0, 1), goal_feat.flatten(0, 1)))
     return torch.cat(parts, -1) if len(parts) > 1 else parts[0]
 
 
-def input_dim(cnn: PolicyCNN, g_dim: int, goal: bool, compare: bool) -> int:
+def input_dim(cnn: PolicyCNN, g_dim: int, goal: bool, compare: bool, reach_dim: int = 0) -> int:
     """The width of policy_input's c_t."""
-    return (cnn.out_dim + g_dim) * (2 if goal else 1) + (2 * cnn.out_dim if goal and compare else 0)
+    return ((cnn.out_dim + g_dim) * (2 if goal else 1) + (2 * cnn.out_dim if goal and compare else 0)
+            + (reach_dim if goal else 0))
+
+
+def takes_g(policy: nn.Module) -> bool:
+    """Whether a policy takes g(x_t) and g(x*) beside its views: it sees them (policy.see_g) or reads R's agreement
+    of them (policy.goal_reach)."""
+    return bool(getattr(policy, "g_dim", 0) or getattr(policy, "reach", None) is not None)
 
 
 class SMBPolicy(nn.Module):
@@ -334,11 +376,13 @@ class SMBPolicy(nn.Module):
 
     def __init__(self, cnn: PolicyCNN, mem_dim: int, d_model: int, heads: int, ffn: int, dropout: float,
                  max_age: int, goal: bool, n_actions: int = 3, g_dim: int = 0, recent_views: int = 0,
-                 goal_compare: bool = False, distance_head: bool = False):
+                 goal_compare: bool = False, distance_head: bool = False, reach: ReachAgreement | None = None):
         super().__init__()
         self.cnn, self.goal, self.g_dim, self.recent_views = cnn, goal, g_dim, recent_views
         self.goal_compare = goal_compare and goal
-        self.c_in = nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare), d_model)
+        self.reach = reach if goal else None
+        """R's agreement of x_t with the goal (policy.goal_reach); None without it."""
+        self.c_in = nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare, _out_dim(self.reach)), d_model)
         self.att = MemoryTransformer(mem_dim, d_model, heads, ffn, dropout, max_age, recent_views)
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
@@ -348,13 +392,12 @@ class SMBPolicy(nn.Module):
     def forward(self, obs, t, mem, mem_step, goal=None, feat=None, goal_feat=None, goal_id=None, recent=None,
                 recent_step=None, *, with_distance: bool = False):
         """obs uint8 [E, T, H, W, 3]; t [E, T]; mem [E, J, Dm]; mem_step [E, J]; goal uint8 [E, T, H, W, 3];
-        with g_dim, feat [E, T, g_dim] = g(x_t) and goal_feat [E, T, g_dim] = g(x*). With goal_id [E, T], goal and
+        with g_dim or reach, feat [E, T, D] = g(x_t) and goal_feat [E, T, D] = g(x*). With goal_id [E, T], goal and
         goal_feat hold each episode's G goals instead ([E, G, ...]; see policy_input). With recent_views, recent
         [E, K, Dm] and recent_step [E, K] are the recent views' g and steps (MemoryTransformer.forward). Returns
         logits [E, T, A] and value [E, T]; with_distance, also the distance head's prediction [E, T]."""
         E, T = obs.shape[:2]
-        c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
-                         goal_feat if self.g_dim else None, goal_id, self.goal_compare)
+        c = _input(self, obs, goal, feat, goal_feat, goal_id)
         c = self.c_in(c).view(E, T, -1)
         h = self.att(c, mem, mem_step, t, recent, recent_step)
         return _heads(self, h, with_distance)
@@ -365,11 +408,13 @@ class FeedForwardPolicy(nn.Module):
     [CNN(x_t), CNN(x*)] (goal=True: the supervised navigation baseline)."""
 
     def __init__(self, cnn: PolicyCNN, d_model: int, goal: bool, n_actions: int = 3, g_dim: int = 0,
-                 goal_compare: bool = False, distance_head: bool = False):
+                 goal_compare: bool = False, distance_head: bool = False, reach: ReachAgreement | None = None):
         super().__init__()
         self.cnn, self.goal, self.g_dim = cnn, goal, g_dim
         self.goal_compare = goal_compare and goal
-        self.body = nn.Sequential(nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare), d_model), nn.ReLU())
+        self.reach = reach if goal else None
+        self.body = nn.Sequential(nn.Linear(input_dim(cnn, g_dim, goal, self.goal_compare, _out_dim(self.reach)),
+                                            d_model), nn.ReLU())
         self.pi = nn.Linear(d_model, n_actions)
         self.v = nn.Linear(d_model, 1)
         self.dist = nn.Linear(d_model, 1) if distance_head else None
@@ -377,10 +422,20 @@ class FeedForwardPolicy(nn.Module):
     def forward(self, obs, t=None, mem=None, mem_step=None, goal=None, feat=None, goal_feat=None, goal_id=None,
                 recent=None, recent_step=None, *, with_distance: bool = False):
         E, T = obs.shape[:2]
-        c = policy_input(self.cnn, obs, goal if self.goal else None, feat if self.g_dim else None,
-                         goal_feat if self.g_dim else None, goal_id, self.goal_compare)
+        c = _input(self, obs, goal, feat, goal_feat, goal_id)
         h = self.body(c).view(E, T, -1)
         return _heads(self, h, with_distance)
+
+
+def _out_dim(reach: ReachAgreement | None) -> int:
+    return 0 if reach is None else reach.out_dim
+
+
+def _input(policy: nn.Module, obs, goal, feat, goal_feat, goal_id) -> torch.Tensor:
+    """policy_input for one of the two policies: the goal only for a navigator, g only for one that takes it."""
+    g = takes_g(policy)
+    return policy_input(policy.cnn, obs, goal if policy.goal else None, feat if g else None,
+                        goal_feat if g else None, goal_id, policy.goal_compare, policy.reach, bool(policy.g_dim))
 
 
 def _heads(policy: nn.Module, h: torch.Tensor, with_distance: bool):
@@ -426,9 +481,9 @@ def warm_start_navigation(nav: nn.Module, explore: nn.Module, whole: bool) -> li
 
 
 def needs_view_features(policy: nn.Module) -> bool:
-    """Whether a policy takes g of its views beside the views (policy.see_g or policy.recent_views): the actor then
-    sends g(x_t) with each step, and the learner's batch holds it."""
-    return bool(getattr(policy, "g_dim", 0) or getattr(policy, "recent_views", 0))
+    """Whether a policy takes g of its views beside the views (policy.see_g, policy.goal_reach or
+    policy.recent_views): the actor then sends g(x_t) with each step, and the learner's batch holds it."""
+    return takes_g(policy) or bool(getattr(policy, "recent_views", 0))
 
 
 def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
@@ -437,11 +492,12 @@ def make_policy(kind: str, cfg, mem_dim: int) -> nn.Module:
     cnn = PolicyCNN(ec.height, ec.width, pc.cnn_channels, pc.cnn_kernels, pc.cnn_strides, cfg.runtime.inference_cnn)
     g_dim = mem_dim if pc.see_g and kind.startswith("navigate") else 0  # the SMB holds g features: g's size
     distance = cfg.ppo.distance_coef > 0 and kind.startswith("navigate")
+    reach = ReachAgreement(mem_dim, cfg.rnet.f_hidden) if pc.goal_reach and kind.startswith("navigate") else None
     if kind in ("explore", "navigate"):
         return SMBPolicy(cnn, mem_dim, pc.d_model, pc.heads, pc.ffn, pc.dropout, pc.max_age, goal=kind == "navigate",
                          g_dim=g_dim, recent_views=pc.recent_views if kind == "navigate" else 0,
-                         goal_compare=pc.goal_compare, distance_head=distance)
+                         goal_compare=pc.goal_compare, distance_head=distance, reach=reach)
     if kind in ("explore_nomem", "navigate_ff"):
         return FeedForwardPolicy(cnn, pc.d_model, goal=kind == "navigate_ff", g_dim=g_dim,
-                                 goal_compare=pc.goal_compare, distance_head=distance)
+                                 goal_compare=pc.goal_compare, distance_head=distance, reach=reach)
     raise ValueError(f"unknown policy kind {kind!r}")

@@ -17,7 +17,7 @@ import torch
 from selfnav.agent.config import Config
 from selfnav.agent.device import model_device
 from selfnav.agent.memory import MemoryStep, SceneMemory, memory_batch
-from selfnav.agent.nets import InferenceG
+from selfnav.agent.nets import InferenceG, takes_g
 
 
 class AgentStep:
@@ -72,7 +72,7 @@ class AgentStep:
         mem, mem_step = memory_batch(self.memories)
         goal = None if goals is None else self._to(goals)[:, None]  # [E, 1, H, W, 3]
         policy, feat, goal_feat = self.models[name], None, None
-        if getattr(policy, "g_dim", 0):
+        if takes_g(policy):
             feat = torch.stack(self.g)[:, None]  # [E, 1, D]
             if goals is not None:
                 goal_feat = (self.embed(goals) if goal_feats is None else goal_feats)[:, None]

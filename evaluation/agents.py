@@ -15,6 +15,7 @@ import torch
 from selfnav.agent.config import Config
 from selfnav.agent.memory import SceneMemory
 from selfnav.agent.models import build_models
+from selfnav.agent.nets import takes_g
 from selfnav.agent.step import AgentStep
 
 
@@ -78,7 +79,7 @@ class PolicyAgent:
             goal_view = None
         goals = goal_feats = None
         if goal_view is not None:
-            sees_g, ahead = getattr(self.models["navigate"], "g_dim", 0), self.cfg.policy.waypoint_ahead
+            sees_g, ahead = takes_g(self.models["navigate"]), self.cfg.policy.waypoint_ahead
             if (sees_g or ahead) and (self._goal is None or self._goal[0] is not goal_view):  # once per goal
                 g = self.step.embed([goal_view])
                 self._goal = (goal_view, g, self.memory.localise(g[0]) if ahead else None)

@@ -350,6 +350,9 @@ class LearnerCore:
     def _start_navigate(self):
         nav, exp = self.models["navigate"], self.models["explore"]
         parts = warm_start_navigation(nav, exp, whole=self.cfg.stages.nav_init == "explore")
+        if getattr(nav, "reach", None) is not None:  # policy.goal_reach: R's f, as trained, frozen into the policy
+            nav.reach.load_from(self.models["rnet"])
+            parts.append("R's f (frozen: policy.goal_reach)")
         self.log(f"stage navigate: the navigation policy starts with the exploration policy's {', '.join(parts)}")
         self.versions["navigate"] = 0
         self._set_stage("navigate")

@@ -1,5 +1,6 @@
 import copy
 
+import pytest
 import torch
 
 from selfnav.agent.config import preset
@@ -161,6 +162,51 @@ def test_goal_compare_adds_the_views_agreement():
         logits.sum().backward()
         assert layer.weight.grad[:, 2 * C:].abs().sum() > 0
     assert make_policy("explore", cfg, mem_dim=16).c_in.in_features == C
+
+
+def test_goal_reach_hands_the_policy_rs_own_agreement_of_the_view_with_the_goal():
+    """policy.goal_reach: c_t ends with f's last hidden layer on (g(x_t), g(x*)) and R(x_t, x*) from the R it was
+    copied from, per step (goal_id too); the g features themselves stay out of c_t; training the policy moves
+    neither the copy nor R, and the copy has no parameter for an optimiser to hold."""
+    from selfnav.agent.nets import ReachabilityNet, policy_input, takes_g
+    cfg = preset("tiny")
+    cfg.policy.goal_reach = True
+    torch.manual_seed(0)
+    rnet = ReachabilityNet(cfg.rnet.g_width, cfg.rnet.f_hidden)
+    D, H = rnet.feat_dim, cfg.rnet.f_hidden
+    obs, t, mem, mem_step = _episode(cfg, D=D)
+    feat, goals_g = _feat(1, 12, D, 2), _feat(1, 2, D, 3)
+    goal_id = torch.tensor([[0] * 5 + [1] * 7])
+    per_step_g = goals_g[0, goal_id[0]][None]
+    goals = torch.stack([obs[0, 3], obs[0, 9]])[None]
+    per_step = goals[0, goal_id[0]][None]
+    for kind, first in (("navigate", "c_in"), ("navigate_ff", "body")):
+        pol = make_policy(kind, cfg, mem_dim=D)
+        assert takes_g(pol) and not pol.g_dim and not list(pol.reach.parameters())
+        pol.reach.load_from(rnet)
+        C = pol.cnn.out_dim
+        layer = getattr(pol, first) if first == "c_in" else pol.body[0]
+        assert layer.in_features == 2 * C + H + 1
+        c = policy_input(pol.cnn, obs, per_step, feat, per_step_g, reach=pol.reach, show_g=False)
+        assert c.shape == (12, 2 * C + H + 1)
+        with torch.no_grad():
+            r = torch.sigmoid(rnet.f(feat[0], per_step_g[0]))
+        assert torch.allclose(c[:, -1], r, atol=1e-6)  # R(x_t, x*) itself
+        assert torch.equal(c[:, :2 * C], policy_input(pol.cnn, obs, per_step))  # the paper's input, then R's
+        assert torch.allclose(policy_input(pol.cnn, obs, goals, feat, goals_g, goal_id, reach=pol.reach,
+                                           show_g=False), c, atol=1e-6)
+        before = {k: v.clone() for k, v in pol.reach.state_dict().items()}
+        r_before = {k: v.clone() for k, v in rnet.state_dict().items()}
+        logits, _ = pol(obs, t, mem, mem_step, goals, feat, goals_g, goal_id)
+        logits.sum().backward()
+        assert layer.weight.grad[:, 2 * C:].abs().sum() > 0  # the policy learns to read R's columns
+        assert all(torch.equal(v, before[k]) for k, v in pol.reach.state_dict().items())
+        assert all(torch.equal(v, r_before[k]) for k, v in rnet.state_dict().items())
+        with pytest.raises(ValueError, match="goal_reach needs g"):
+            pol(obs, t, mem, mem_step, goals, None, None, goal_id)
+    assert make_policy("explore", cfg, mem_dim=D).c_in.in_features == pol.cnn.out_dim  # the explorer: no goal
+    with pytest.raises(ValueError, match="does not fit"):
+        make_policy("navigate", cfg, mem_dim=D).reach.load_from(ReachabilityNet(cfg.rnet.g_width, H * 2))
 
 
 def test_without_a_whole_warm_start_only_the_cnn_is_shared():

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 import torch
 
 from selfnav.agent.config import preset
@@ -42,13 +43,15 @@ def test_debug_mode_runs_all_three_stages(tmp_path):
     assert json.loads((tmp_path / "config.json").read_text())["preset"] == "tiny"
 
 
-def test_policies_that_see_g_train_and_act(tmp_path):
-    """policy.see_g: g(x_t) and g(x*) reach the policies in the actor, on the wire, in the batch and in evaluation."""
+@pytest.mark.parametrize("option", ["see_g", "goal_reach"])
+def test_policies_that_see_g_train_and_act(option, tmp_path):
+    """policy.see_g (and policy.goal_reach, which reads them through R's f): g(x_t) and g(x*) reach the policies in
+    the actor, on the wire, in the batch and in evaluation. goal_reach's copy of f is the trained R's."""
     from selfnav.evaluation.agents import PolicyAgent
     from selfnav.evaluation.run_eval import evaluate
 
     cfg = preset("tiny")
-    cfg.policy.see_g = True
+    setattr(cfg.policy, option, True)
     seen = []
 
     def record(core):  # look at the last batch's inputs as the learner sees them
@@ -58,8 +61,10 @@ def test_policies_that_see_g_train_and_act(tmp_path):
         return False
 
     core = run_debug(cfg, 1, str(tmp_path / "run"), n_actors=1, progress=False, quiet=True, stop_when=record)
-    assert core.stage == "done" and core.models["navigate"].g_dim == core.models["rnet"].feat_dim
-    D = core.models["rnet"].feat_dim
+    D, nav = core.models["rnet"].feat_dim, core.models["navigate"]
+    assert core.stage == "done" and nav.g_dim == (D if option == "see_g" else 0)
+    if option == "goal_reach":
+        assert torch.equal(nav.reach.wa, core.models["rnet"].f_a.weight) and nav.reach.wa.abs().sum() > 0
     (feat, goal_feats), *_ = seen
     assert feat[1] == D and goal_feats[1] == D and feat[0] == cfg.stages.nav_steps
     agent = PolicyAgent.from_run(str(tmp_path / "run"))
@@ -71,7 +76,7 @@ def test_policies_that_see_g_train_and_act(tmp_path):
     step.observe([view], [0])
     a, _ = step.policy("navigate", [view], [1], [view], torch.zeros(1, D))
     b, _ = step.policy("navigate", [view], [1], [view], torch.ones(1, D) * 5)
-    assert not torch.allclose(a, b) and nav.g_dim == D
+    assert not torch.allclose(a, b)
 
 
 def test_the_navigation_stage_adds_the_hindsight_and_explorer_terms_where_set(tmp_path):

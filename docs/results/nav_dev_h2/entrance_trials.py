@@ -3,7 +3,10 @@ navigate straight to it (no exploration phase), within a step budget; success wi
 The test of session 14's one-goal diagnostic (stages.train_goals, stages.nav_respawn), for a run and for Random.
 
     python docs/results/nav_dev_h2/entrance_trials.py RUN --eval-set ES --goals 2 [--goals 1-10] [--trials 20]
-        [--steps 300] [--random] [--json OUT]
+        [--steps 300] [--random] [--wrong-goals] [--json OUT]
+
+--wrong-goals shows each goal g the view of goal (g + N/2) mod N of the N in the set (`EvalSet.with_wrong_views`,
+as `selfnav eval --wrong-goals`); success and SPL are still measured at goal g.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ def main(argv=None) -> int:
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--random", action="store_true", help="the Random agent instead of the run's policies")
+    ap.add_argument("--wrong-goals", action="store_true", help="show each goal another goal's view (a control)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     cfg = agent_cfg(a.run)
@@ -59,7 +63,8 @@ def main(argv=None) -> int:
     env = eval_env(es.house, cfg)
     agent = RandomAgent(0) if a.random else PolicyAgent.from_run(a.run, seed=0)
     goals = sorted({k for g in a.goals for k in goal_indices(g)})
-    rows = {k: [trial(env, agent, es.states[k], es.views[k], a.steps, seed=1000 * k + i) for i in range(a.trials)]
+    shown = es.with_wrong_views() if a.wrong_goals else es
+    rows = {k: [trial(env, agent, es.states[k], shown.views[k], a.steps, seed=1000 * k + i) for i in range(a.trials)]
             for k in goals}
     per_goal = {k: {"success": success_rate(goal_columns(v)[0]), "spl": float(np.mean(spl_terms(*goal_columns(v)))),
                     "steps": float(np.mean([r["steps"] for r in v])), "shortest_m": v[0]["shortest_m"]}
@@ -67,6 +72,7 @@ def main(argv=None) -> int:
     flat = [r for v in rows.values() for r in v]
     terms = spl_terms(*goal_columns(flat))  # the evaluation's SPL, one term per trial
     res = {"run": a.run, "agent": "random" if a.random else "run", "trials_per_goal": a.trials, "steps": a.steps,
+           "wrong_goals": a.wrong_goals,
            "success": success_rate(goal_columns(flat)[0]), "spl": float(np.mean(terms)),
            "spl_se": standard_error(terms), "per_goal": per_goal}
     if a.json:
