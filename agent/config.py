@@ -137,10 +137,10 @@ class PolicyConfig:
     hidden layer of f(g(x_t), g(x*)) and R(x_t, x*), from a copy of R's f frozen into the policy when the navigation
     stage starts (nets.ReachAgreement). Self-supervised (R is the method's own); it hands the policy a comparison
     of the two views that stage 1 has already learnt, which its CNN otherwise has to learn from the reward. False
-    is the paper; a deviation for presets that choose it. Measured on house 2 on a quick R (3 epochs), one seed a
-    side: shown another goal's view it scored as well, from the entrance (supervised, -0.8 ± 1.9 SPL per goal) and
-    under Ours-dense (-0.6 ± 3.9), and below the control in both (19.8 against 32.2; 13.6 against 18.3)
-    (docs/results/nav_dev_h2/, session 44)."""
+    is the paper; a deviation for presets that choose it. Measured on house 2 on a quick R (3 epochs): shown
+    another goal's view it scored as well, from the entrance (supervised, -0.8 ± 1.9 SPL per goal) and under
+    Ours-dense (-0.6 ± 3.9), and below the control in both (19.8 against 32.2; under Ours-dense 13.0 against 17.7
+    over two seeds, -4.7 ± 2.7) (docs/results/nav_dev_h2/, session 44)."""
     recent_views: int = 0
     """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
     acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does
