@@ -7,9 +7,7 @@
 # entrance on goals 1-10 (20 each) and 11-30 (10 each), each with its own goal views and with wrong ones
 # (--wrong-goals), and Random's. Run from a copy, with PYTHONPATH at a frozen worktree of the commit that added
 # policy.goal_reach.
-cd /work/main
-source .venv/bin/activate
-export OMP_NUM_THREADS=1
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
 OUT=docs/results/nav_dev_h2/s44
@@ -19,18 +17,13 @@ from selfnav.evaluation.run_eval import eval_env, get_eval_set
 from selfnav.evaluation.agents import run_house
 from selfnav.agent.config import preset
 h = run_house('runs/arms_base_h2'); get_eval_set('$ES', eval_env(h, preset('cpu')), h, 100)"
-SUP="--set stages.navigate_policy=ff --set stages.nav_goals=evalset --set stages.nav_respawn=true --set stages.nav_explore_steps=0 --set stages.navigate_rewards=oracle_goal"
-one() {  # name, overrides...: trains runs/h2_<name> unless it is finished
-  name=$1; shift
-  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --actors 1 --threads 1 --no-progress $SUP "$@" > runs/h2_$name.log 2>&1
-  echo "$(date +%T) $name trained"
-}
+OG="--set stages.navigate_rewards=oracle_goal"
 trials() {  # json name, args...
   f=$OUT/$1.json; shift
   [ -f $f ] || python docs/results/nav_dev_h2/entrance_trials.py "$@" --eval-set $ES --json $f > $f.log 2>&1
   echo "$(date +%T) $f"
 }
-one g100c & one g100r --set policy.goal_reach=true & wait
+one g100c $OG & one g100r $OG --set policy.goal_reach=true & wait
 for r in g100c g100r; do
   trials ${r}_1-10 runs/h2_$r --goals 1-10 --trials 20 & trials ${r}_1-10_wrong runs/h2_$r --goals 1-10 --trials 20 --wrong-goals & wait
   trials ${r}_11-30 runs/h2_$r --goals 11-30 --trials 10 & trials ${r}_11-30_wrong runs/h2_$r --goals 11-30 --trials 10 --wrong-goals & wait
