@@ -4,7 +4,7 @@ goal views and DIR/RUN_RANGE_wrong.json with wrong ones: SPL and success over th
 goal, its mean and standard error over the goals: what the goal view is worth; DIR/random_RANGE.json, when there,
 gives Random's row). A RUN of the form A+B (each relative to DIR, e.g. s44/g10c+s45/g10c_s1) pools seeds: its SPL
 and success are the seeds' means, and own minus wrong is taken per goal over the seeds' mean, its error over the
-goals."""
+goals. --ranges=1-3,4-10 names the goal ranges of the files (default 1-10,11-30)."""
 
 import json
 import os
@@ -45,10 +45,12 @@ def row(folder: str, spec: str, rng: str) -> str:
             f"{mean(0, 'success'):.0f} / {mean(1, 'success'):.0f} |")
 
 
-folder, runs = sys.argv[1], sys.argv[2:]
+args = [a for a in sys.argv[1:] if not a.startswith("--ranges=")]
+ranges = next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("--ranges=")), "1-10,11-30").split(",")
+folder, runs = args[0], args[1:]
 print("| run | goals | SPL %, own goal views | with wrong views | own - wrong, per goal | success %, own / wrong |")
 print("|---|---|---|---|---|---|")
-for rng in ("1-10", "11-30"):
+for rng in ranges:
     rnd = os.path.join(folder, f"random_{rng}.json")
     if os.path.exists(rnd):
         r = json.load(open(rnd))
