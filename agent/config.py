@@ -140,7 +140,8 @@ class PolicyConfig:
     is the paper; a deviation for presets that choose it. Measured on house 2 on a quick R (3 epochs): shown
     another goal's view it scored as well, from the entrance (supervised, -0.8 ± 1.9 SPL per goal) and under
     Ours-dense (-0.6 ± 3.9), and below the control in both (19.8 against 32.2; under Ours-dense 13.0 against 17.7
-    over two seeds, -4.7 ± 2.7) (docs/results/nav_dev_h2/, session 44)."""
+    over two seeds, -4.7 ± 2.7) (docs/results/nav_dev_h2/, session 44). Trained on 10 goals, where the control
+    shows a little goal use, it gained +2.2 ± 1.8 from its own views against the control's +2.5 ± 1.7 (session 45)."""
     recent_views: int = 0
     """The navigation policy's attention also sees g of its own last recent_views views (steps t-k..t-1 that it
     acted at), beside the SMB: a short-term memory of where it has just been, which the SMB (novel views only) does

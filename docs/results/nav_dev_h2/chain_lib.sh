@@ -1,7 +1,7 @@
 # Shared by the chain scripts from session 13 on: session 12's base and eval set on development house 2; nav trains a
 # navigation stage from that base under the paper's protocol and evaluates it; one trains session 14's diagnostic
 # setting (the supervised baseline, no exploration phase, respawn, one actor and one learner thread), with SUP;
-# trials and judge run entrance_trials.py (from session 45 on).
+# entrance and judge run entrance_trials.py (from session 45 on).
 cd /work/main
 mkdir -p runs  # a fresh checkout has none
 source .venv/bin/activate
@@ -26,9 +26,9 @@ one() {  # name, overrides...: trains runs/h2_<name> unless it is finished
   [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name --init-from $BASE --init-stage navigate --actors 1 --threads 1 --no-progress $SUP "$@" > runs/h2_$name.log 2>&1
   echo "$(date +%T) $name done"
 }
-trials() {  # name, entrance_trials.py flags...: judges runs/h2_<name> from the entrance on $ES's goals, quietly
+entrance() {  # name, entrance_trials.py flags...: judges runs/h2_<name> from the entrance on $ES's goals, quietly
   python docs/results/nav_dev_h2/entrance_trials.py runs/h2_$1 --eval-set $ES "${@:2}" > /dev/null 2>&1
 }
 judge() {  # name, goal range, trials per goal: its own goal views and wrong ones side by side, into $D/<name>_<range>{,_wrong}.json
-  trials $1 --goals $2 --trials $3 --json $D/$1_$2.json & trials $1 --goals $2 --trials $3 --wrong-goals --json $D/$1_$2_wrong.json & wait
+  entrance $1 --goals $2 --trials $3 --json $D/$1_$2.json & entrance $1 --goals $2 --trials $3 --wrong-goals --json $D/$1_$2_wrong.json & wait
 }

@@ -3,7 +3,7 @@
 # where session 44 saw own goal views beat wrong ones by +5.8 ± 3.2 SPL) hold for a second seed, and does
 # policy.goal_reach add to it? Both trained side by side on chain_s44.sh's base, then each judged with its own goal
 # views and with wrong ones on goals 1-10 (20 trials each). Run with PYTHONPATH at a frozen worktree.
-source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; trials(), judge()
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
 D=docs/results/nav_dev_h2/s45

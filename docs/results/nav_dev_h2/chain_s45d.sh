@@ -2,7 +2,7 @@
 # Session 45, fourth part: the goal-count curve's low end, g3c (trained on goals 1-3 only), two seeds side by side,
 # each judged on goals 1-3 (20 trials each) and on goals 4-10, which it never trained on (10 trials each), with its
 # own goal views and with wrong ones. Run with PYTHONPATH at a frozen worktree.
-source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; trials(), judge()
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
 D=docs/results/nav_dev_h2/s45

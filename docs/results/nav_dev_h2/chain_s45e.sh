@@ -1,7 +1,7 @@
 #!/bin/bash
 # Session 45, fifth part: a third seed of g10c and a second of g10r (chain_s45.sh), trained side by side, then each
 # judged on goals 1-10 with its own goal views and with wrong ones. Run with PYTHONPATH at a frozen worktree.
-source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; trials(), judge()
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
 D=docs/results/nav_dev_h2/s45
