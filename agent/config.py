@@ -277,7 +277,9 @@ class StageConfig:
     exploration policy: CNN, input layer, attention and action head copied, the goal's input weights zero, so before
     its first update it acts as the explorer does, whatever the goal; the value head starts fresh). With a
     feed-forward navigation policy after an SMB explorer (the supervised baseline) the two share only the CNN. The
-    paper does not say how its navigation policy starts; explore is a deviation for presets that choose it."""
+    paper does not say how its navigation policy starts; explore is a deviation for presets that choose it.
+    checkpoint: as the navigation policy of the `--init-from` checkpoint (one pretrained outside the learner, e.g.
+    docs/results/nav_dev_h2/gcbc.py's goal-conditioned cloning of the explorer's walks); only with --init-from."""
     goal_curriculum: int = 0
     """Navigation updates over which training goals grow from near to any: a goal within 2 + 8 u / n memory-graph
     edges of the agent's localisation at update u (ours; the supervised baseline: within 2 + 18 u / n metres, true
@@ -439,8 +441,8 @@ class Config:
                         f"{list(st.navigate_rewards)}")
         if not st.oracle_progress_per_metre >= 0:
             errs.append(f"stages.oracle_progress_per_metre must be >= 0, got {st.oracle_progress_per_metre}")
-        if st.nav_init not in ("cnn", "explore"):
-            errs.append(f"stages.nav_init must be cnn or explore, got {st.nav_init!r}")
+        if st.nav_init not in ("cnn", "explore", "checkpoint"):
+            errs.append(f"stages.nav_init must be cnn, explore or checkpoint, got {st.nav_init!r}")
         if st.nav_goals not in ("memory", "walked", "evalset"):
             errs.append(f"stages.nav_goals must be memory, walked or evalset, got {st.nav_goals!r}")
         if st.explore_updates < 1 or st.navigate_updates < 0:

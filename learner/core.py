@@ -347,8 +347,18 @@ class LearnerCore:
             out.append(self.control())
         return out
 
-    def _start_navigate(self):
+    def _start_navigate(self, checkpoint: dict | None = None):
+        """checkpoint: the --init-from checkpoint, whose navigation policy stages.nav_init=checkpoint takes."""
         nav, exp = self.models["navigate"], self.models["explore"]
+        if self.cfg.stages.nav_init == "checkpoint":
+            if checkpoint is None or checkpoint["versions"].get("navigate", -1) < 0:
+                raise ValueError("stages.nav_init=checkpoint needs --init-from a checkpoint that holds a navigation "
+                                 "policy")
+            nav.load_state_dict(checkpoint["models"]["navigate"])  # (mis-shaped or missing tensors raise)
+            self.log("stage navigate: the navigation policy starts as the --init-from checkpoint's")
+            self.versions["navigate"] = 0
+            self._set_stage("navigate")
+            return
         parts = warm_start_navigation(nav, exp, whole=self.cfg.stages.nav_init == "explore")
         if getattr(nav, "reach", None) is not None:  # policy.goal_reach: R's f, as trained, frozen into the policy
             nav.reach.load_from(self.models["rnet"])
@@ -373,7 +383,7 @@ class LearnerCore:
             self.versions["explore"] = 0
             self._set_stage("explore")
         else:
-            self._start_navigate()
+            self._start_navigate(ck)
 
     def reward_weights(self, stage: str) -> np.ndarray:
         w = np.zeros(len(REWARD_SOURCES), np.float32)

@@ -149,7 +149,7 @@ def test_nav_goals_take_memory_walked_or_evalset_and_name_a_bad_one():
         apply_overrides(preset("cpu"), ["stages.nav_goals=walkd"])
 
 
-@pytest.mark.parametrize("nav_init", ["cnn", "explore"])
+@pytest.mark.parametrize("nav_init", ["cnn", "explore", "checkpoint"])
 def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path, nav_init):
     from selfnav.learner.core import LearnerCore
 
@@ -158,14 +158,24 @@ def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path
     base = LearnerCore(cfg, "r", str(tmp_path / "base"), log=lambda s: None)
     base.versions.update(rnet=0, explore=3)
     base.save_checkpoint()
+    path = str(tmp_path / "base" / "checkpoints" / "latest.pt")
     logs = []
     core = LearnerCore(cfg, "r", str(tmp_path / "nav"), seed=1, log=logs.append)
-    core.init_from(str(tmp_path / "base" / "checkpoints" / "latest.pt"), "navigate")
-    nav, exp = core.models["navigate"], core.models["explore"]
-    assert torch.equal(nav.cnn.net[0].weight, exp.cnn.net[0].weight)
+    if nav_init == "checkpoint":  # its navigation policy, once the checkpoint holds one
+        with pytest.raises(ValueError, match="nav_init=checkpoint needs --init-from a checkpoint that holds a nav"):
+            core.init_from(path, "navigate")
+        base.versions["navigate"] = 0
+        base.save_checkpoint()
+    core.init_from(path, "navigate")
+    nav, exp, pre = core.models["navigate"], core.models["explore"], base.models["navigate"]
+    assert torch.equal(nav.cnn.net[0].weight, (pre if nav_init == "checkpoint" else exp).cnn.net[0].weight)
     assert torch.equal(nav.pi.weight, exp.pi.weight) == (nav_init == "explore")
-    assert any("starts with the exploration policy's cnn" in m for m in logs)
+    assert torch.equal(nav.body[0].weight if hasattr(nav, "body") else nav.c_in.weight,
+                       pre.body[0].weight if hasattr(pre, "body") else pre.c_in.weight) == (nav_init == "checkpoint")
+    assert any(("as the --init-from checkpoint's" if nav_init == "checkpoint"
+                else "starts with the exploration policy's cnn") in m for m in logs)
+    assert core.stage == "navigate" and core.versions["navigate"] == 0
     d = cfg.to_dict()
     d["stages"]["nav_init"] = "all"
-    with pytest.raises(ValueError, match="stages.nav_init must be cnn or explore, got 'all'"):
+    with pytest.raises(ValueError, match="stages.nav_init must be cnn, explore or checkpoint, got 'all'"):
         Config.from_dict(d)
