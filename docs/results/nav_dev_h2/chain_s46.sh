@@ -1,0 +1,27 @@
+#!/bin/bash
+# Session 46: goal-conditioned cloning of the explorer's walks (gcbc.py) as the navigation policy's start. Walks:
+# 2 x 100 exploration episodes of chain_s44.sh's base's explorer (60k steps, half the exploration stage's). Two
+# clonings side by side (horizons 15 and 40, 3000 steps), each judged as it is with its own goal views and wrong ones
+# on goals 1-10 (20 trials); then session 45's g10 and g100 settings fine-tuned from the horizon-15 cloning, judged
+# alike. Run with PYTHONPATH at a frozen worktree.
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
+BASE=runs/arms_base_h2/checkpoints/final.pt
+ES=runs/h2_s44_evalset.npz
+D=docs/results/nav_dev_h2/s46
+G=docs/results/nav_dev_h2/gcbc.py
+mkdir -p $D
+walks() { [ -f runs/gcbc_walks_h2_s$1.npz ] || python $G collect runs/arms_base_h2 --episodes 100 --seed $1 --out runs/gcbc_walks_h2_s$1.npz 2> runs/gcbc_walks_h2_s$1.log; }
+clone() {  # name, horizon
+  [ -f runs/h2_$1/checkpoints/final.pt ] || python $G train runs/arms_base_h2 --walks runs/gcbc_walks_h2_s0.npz --walks runs/gcbc_walks_h2_s1.npz --out runs/h2_$1 --horizon $2 --steps 3000 $SUP > runs/h2_$1.log 2>&1
+  cp runs/h2_$1/gcbc.json $D/$1.json; echo "$(date +%T) $1 done"
+}
+walks 0 & walks 1 & wait; echo "$(date +%T) walks done"
+clone gcbc15 15 & clone gcbc40 40 & wait
+judge gcbc15 1-10 20
+judge gcbc40 1-10 20
+G10="--set stages.navigate_rewards=oracle_goal --set stages.train_goals=1,2,3,4,5,6,7,8,9,10"
+PRE="--set stages.nav_init=checkpoint"
+BASE=runs/h2_gcbc15/checkpoints/final.pt one g10p $G10 $PRE & BASE=runs/h2_gcbc15/checkpoints/final.pt one g100p --set stages.navigate_rewards=oracle_goal $PRE & wait
+judge g10p 1-10 20
+judge g100p 1-10 20
+echo "$(date +%T) chain finished"

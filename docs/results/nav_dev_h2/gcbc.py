@@ -1,0 +1,168 @@
+"""Goal-conditioned cloning of the explorer's walks (session 46): does pretraining the navigation policy on
+(x_t, x_{t+k}, a_t) triples, from exploration episodes of a run's own explorer, teach it to compare a view with a
+goal view, which 50 PPO updates do not (session 45)? Self-supervised: the explorer's walks and their own later
+views, no position and no reward. The label is the action the explorer took at x_t on its way to x_{t+k}, k drawn
+from 1..horizon (GCSL's relabelling, without its iterations).
+
+    python docs/results/nav_dev_h2/gcbc.py collect BASE_RUN --episodes 50 --seed 0 --out W.npz
+    python docs/results/nav_dev_h2/gcbc.py train BASE_RUN --walks W.npz [--walks W2.npz] --out RUN
+        [--horizon 15] [--steps 3000] [--batch 128] [--lr 3e-4] [--set SECTION.FIELD=VALUE ...]
+
+`train` writes RUN as a finished run (config.json, house.json, checkpoints/final.pt with R and the explorer of
+BASE_RUN and the cloned navigation policy), which entrance_trials.py judges as it is and `selfnav train --init-from
+RUN/checkpoints/final.pt --set stages.nav_init=checkpoint` fine-tunes; RUN/gcbc.json holds the held-out action
+accuracy along training with each triple's own goal view and with another triple's (the goal-use control).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from selfnav.agent.config import apply_overrides
+from selfnav.agent.models import build_models
+from selfnav.agent.nets import takes_g, warm_start_navigation
+from selfnav.evaluation.agents import PolicyAgent, run_house
+from selfnav.evaluation.run_eval import agent_cfg, eval_env
+
+
+def collect(a) -> None:
+    """--episodes exploration episodes of BASE_RUN's explorer from the entrance (the exploration stage's episode
+    length), their views [N, L+1, H, W, 3] and actions [N, L]."""
+    cfg = agent_cfg(a.base)
+    house, L = run_house(a.base), cfg.ppo.episode_len
+    env = eval_env(house, cfg)
+    agent = PolicyAgent.from_run(a.base, seed=a.seed)
+    views, actions = [], []
+    t0 = time.time()
+    for i in range(a.episodes):
+        obs, _ = env.reset(seed=10_000 * a.seed + i)
+        agent.reset()
+        ep_v, ep_a = [obs], []
+        for t in range(L):
+            act = agent.act(obs, t)
+            obs, *_ = env.step(act)
+            ep_v.append(obs)
+            ep_a.append(act)
+        views.append(np.stack(ep_v))
+        actions.append(np.asarray(ep_a, np.int64))
+        print(f"episode {i + 1}/{a.episodes}, {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
+    np.savez(a.out, views=np.stack(views), actions=np.stack(actions), house=str(house), base=a.base)
+
+
+def triples(views, actions, rng, n: int, horizon: int):
+    """n triples (episode, t, t + k) with k uniform in 1..horizon, within an episode."""
+    N, L = actions.shape
+    e = rng.integers(0, N, n)
+    t = rng.integers(0, L, n)
+    k = rng.integers(1, horizon + 1, n)
+    return e, t, np.minimum(t + k, L)
+
+
+def logits_of(nav, rnet, obs, goal):
+    """The navigation policy's logits for views obs [B, H, W, 3] with goal views goal [B, H, W, 3]."""
+    feat = goal_feat = None
+    if takes_g(nav):
+        with torch.no_grad():
+            feat, goal_feat = rnet.embed(obs)[:, None], rnet.embed(goal)[:, None]
+    logits, _ = nav(obs[:, None], goal=goal[:, None], feat=feat, goal_feat=goal_feat)
+    return logits[:, 0]
+
+
+@torch.no_grad()
+def held_out(nav, rnet, views, actions, horizon: int, n: int = 2000) -> dict:
+    """Action accuracy on n fixed held-out triples with their own goal views and with the goal views of other
+    triples (shifted by one), and the share of the commonest action (what a goal-blind policy can reach)."""
+    rng = np.random.default_rng(123)
+    e, t, g = triples(views, actions, rng, n, horizon)
+    obs, goal, act = torch.from_numpy(views[e, t]), torch.from_numpy(views[e, g]), torch.from_numpy(actions[e, t])
+    nav.eval()
+    out = {}
+    for name, gv in (("own", goal), ("wrong", goal.roll(1, 0))):
+        pred = torch.cat([logits_of(nav, rnet, obs[i:i + 500], gv[i:i + 500]).argmax(-1) for i in range(0, n, 500)])
+        out[name] = float((pred == act).float().mean())
+    out["commonest"] = float(np.bincount(actions[e, t], minlength=3).max() / n)
+    nav.train()
+    return out
+
+
+def train(a) -> None:
+    torch.manual_seed(a.seed)
+    cfg = apply_overrides(agent_cfg(a.base), a.set or [])
+    ck = torch.load(os.path.join(a.base, "checkpoints", "final.pt"), weights_only=True, map_location="cpu")
+    models = build_models(cfg)
+    for name in ("rnet", "explore"):
+        models[name].load_state_dict(ck["models"][name])
+    rnet, nav = models["rnet"].eval(), models["navigate"]
+    warm_start_navigation(nav, models["explore"], whole=False)  # the CNN, as stages.nav_init=cnn starts it
+    data = [np.load(w) for w in a.walks]
+    views = np.concatenate([d["views"] for d in data])
+    actions = np.concatenate([d["actions"] for d in data])
+    n_test = max(1, len(views) // 10)  # the last tenth of the episodes is held out
+    tr_v, tr_a, te_v, te_a = views[:-n_test], actions[:-n_test], views[-n_test:], actions[-n_test:]
+    opt = torch.optim.Adam([p for n, p in nav.named_parameters() if not n.startswith(("v.", "reach."))], lr=a.lr)
+    rng = np.random.default_rng(a.seed)
+    curve = [{"step": 0, **held_out(nav, rnet, te_v, te_a, a.horizon)}]
+    print(json.dumps(curve[-1]), file=sys.stderr, flush=True)
+    t0, losses = time.time(), []
+    nav.train()
+    for step in range(1, a.steps + 1):
+        e, t, g = triples(tr_v, tr_a, rng, a.batch, a.horizon)
+        logits = logits_of(nav, rnet, torch.from_numpy(tr_v[e, t]), torch.from_numpy(tr_v[e, g]))
+        loss = F.cross_entropy(logits, torch.from_numpy(tr_a[e, t]))
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(loss.item())
+        if step % a.every == 0 or step == a.steps:
+            curve.append({"step": step, "loss": float(np.mean(losses[-a.every:])),
+                          **held_out(nav, rnet, te_v, te_a, a.horizon), "seconds": round(time.time() - t0, 1)})
+            print(json.dumps(curve[-1]), file=sys.stderr, flush=True)
+    os.makedirs(os.path.join(a.out, "checkpoints"), exist_ok=True)
+    versions = dict(ck["versions"], navigate=0)
+    torch.save({"models": {k: m.state_dict() for k, m in models.items()}, "versions": versions,
+                "config": cfg.to_dict()}, os.path.join(a.out, "checkpoints", "final.pt"))
+    with open(os.path.join(a.out, "config.json"), "w") as f:
+        json.dump(cfg.to_dict(), f, indent=1)
+    with open(os.path.join(a.out, "house.json"), "w") as f:
+        json.dump({"house": run_house(a.base)}, f)
+    with open(os.path.join(a.out, "gcbc.json"), "w") as f:
+        json.dump({"base": a.base, "walks": a.walks, "episodes": len(views), "held_out_episodes": n_test,
+                   "horizon": a.horizon, "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed,
+                   "overrides": a.set or [], "curve": curve}, f, indent=1)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("collect", help="record exploration episodes of a run's explorer")
+    c.add_argument("base")
+    c.add_argument("--episodes", type=int, default=50)
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--out", required=True)
+    t = sub.add_parser("train", help="clone the walks into a goal-conditioned navigation policy")
+    t.add_argument("base")
+    t.add_argument("--walks", action="append", required=True)
+    t.add_argument("--out", required=True)
+    t.add_argument("--horizon", type=int, default=15)
+    t.add_argument("--steps", type=int, default=3000)
+    t.add_argument("--batch", type=int, default=128)
+    t.add_argument("--lr", type=float, default=3e-4)
+    t.add_argument("--every", type=int, default=250, help="steps between held-out measurements")
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--set", action="append", help="a config override for the navigation policy (repeatable)")
+    a = ap.parse_args(argv)
+    torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "1")))
+    (collect if a.cmd == "collect" else train)(a)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
