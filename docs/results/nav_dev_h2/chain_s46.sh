@@ -1,9 +1,9 @@
 #!/bin/bash
 # Session 46: goal-conditioned cloning of the explorer's walks (gcbc.py) as the navigation policy's start. Walks:
 # 2 x 100 exploration episodes of chain_s44.sh's base's explorer (60k steps, half the exploration stage's). Two
-# clonings side by side (horizons 15 and 40, 3000 steps), each judged as it is with its own goal views and wrong ones
-# on goals 1-10 (20 trials); then session 45's g10 and g100 settings fine-tuned from the horizon-15 cloning, judged
-# alike. Run with PYTHONPATH at a frozen worktree.
+# clonings side by side (horizons 15 and 40, 3000 steps). Both stayed at the commonest action's accuracy, so the
+# chain was stopped there (its judging and fine-tuning moved to chain_s46b.sh, from another cloning). Run with
+# PYTHONPATH at a frozen worktree.
 source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
@@ -17,11 +17,4 @@ clone() {  # name, horizon
 }
 walks 0 & walks 1 & wait; echo "$(date +%T) walks done"
 clone gcbc15 15 & clone gcbc40 40 & wait
-judge gcbc15 1-10 20
-judge gcbc40 1-10 20
-G10="--set stages.navigate_rewards=oracle_goal --set stages.train_goals=1,2,3,4,5,6,7,8,9,10"
-PRE="--set stages.nav_init=checkpoint"
-BASE=runs/h2_gcbc15/checkpoints/final.pt one g10p $G10 $PRE & BASE=runs/h2_gcbc15/checkpoints/final.pt one g100p --set stages.navigate_rewards=oracle_goal $PRE & wait
-judge g10p 1-10 20
-judge g100p 1-10 20
 echo "$(date +%T) chain finished"

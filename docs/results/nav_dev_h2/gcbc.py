@@ -6,7 +6,7 @@ from 1..horizon (GCSL's relabelling, without its iterations).
 
     python docs/results/nav_dev_h2/gcbc.py collect BASE_RUN --episodes 50 --seed 0 --out W.npz
     python docs/results/nav_dev_h2/gcbc.py train BASE_RUN --walks W.npz [--walks W2.npz] --out RUN
-        [--horizon 15] [--steps 3000] [--batch 128] [--lr 3e-4] [--set SECTION.FIELD=VALUE ...]
+        [--horizon 15] [--curriculum] [--steps 3000] [--batch 128] [--lr 3e-4] [--set SECTION.FIELD=VALUE ...]
 
 `train` writes RUN as a finished run (config.json, house.json, checkpoints/final.pt with R and the explorer of
 BASE_RUN and the cloned navigation policy), which entrance_trials.py judges as it is and `selfnav train --init-from
@@ -76,21 +76,37 @@ def logits_of(nav, rnet, obs, goal):
     return logits[:, 0]
 
 
+BUCKETS = ((1, 1), (2, 5), (6, 15), (16, 40))
+"""Ranges of k over which held_out also reports the accuracy."""
+
+
 @torch.no_grad()
 def held_out(nav, rnet, views, actions, horizon: int, n: int = 2000) -> dict:
     """Action accuracy on n fixed held-out triples with their own goal views and with the goal views of other
-    triples (shifted by one), and the share of the commonest action (what a goal-blind policy can reach)."""
+    triples (shifted by one), over all of them and per range of k (BUCKETS, as 'own_1-1'...), and the share of the
+    commonest action (what a goal-blind policy can reach)."""
     rng = np.random.default_rng(123)
     e, t, g = triples(views, actions, rng, n, horizon)
     obs, goal, act = torch.from_numpy(views[e, t]), torch.from_numpy(views[e, g]), torch.from_numpy(actions[e, t])
+    k = g - t
     nav.eval()
     out = {}
     for name, gv in (("own", goal), ("wrong", goal.roll(1, 0))):
         pred = torch.cat([logits_of(nav, rnet, obs[i:i + 500], gv[i:i + 500]).argmax(-1) for i in range(0, n, 500)])
-        out[name] = float((pred == act).float().mean())
+        hit = (pred == act).numpy()
+        out[name] = float(hit.mean())
+        for lo, hi in BUCKETS:
+            sel = (k >= lo) & (k <= hi)
+            if sel.any():
+                out[f"{name}_{lo}-{hi}"] = round(float(hit[sel].mean()), 4)
     out["commonest"] = float(np.bincount(actions[e, t], minlength=3).max() / n)
     nav.train()
     return out
+
+
+def horizon_at(step: int, steps: int, horizon: int, curriculum: bool) -> int:
+    """The largest k at a training step: horizon; with curriculum, growing from 1 to horizon over the first half."""
+    return horizon if not curriculum else 1 + round((horizon - 1) * min(1.0, 2 * step / steps))
 
 
 def train(a) -> None:
@@ -114,7 +130,7 @@ def train(a) -> None:
     t0, losses = time.time(), []
     nav.train()
     for step in range(1, a.steps + 1):
-        e, t, g = triples(tr_v, tr_a, rng, a.batch, a.horizon)
+        e, t, g = triples(tr_v, tr_a, rng, a.batch, horizon_at(step, a.steps, a.horizon, a.curriculum))
         logits = logits_of(nav, rnet, torch.from_numpy(tr_v[e, t]), torch.from_numpy(tr_v[e, g]))
         loss = F.cross_entropy(logits, torch.from_numpy(tr_a[e, t]))
         opt.zero_grad()
@@ -135,7 +151,7 @@ def train(a) -> None:
         json.dump({"house": run_house(a.base)}, f)
     with open(os.path.join(a.out, "gcbc.json"), "w") as f:
         json.dump({"base": a.base, "walks": a.walks, "episodes": len(views), "held_out_episodes": n_test,
-                   "horizon": a.horizon, "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed,
+                   "horizon": a.horizon, "curriculum": a.curriculum, "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed,
                    "overrides": a.set or [], "curve": curve}, f, indent=1)
 
 
@@ -155,6 +171,8 @@ def main(argv=None) -> int:
     t.add_argument("--steps", type=int, default=3000)
     t.add_argument("--batch", type=int, default=128)
     t.add_argument("--lr", type=float, default=3e-4)
+    t.add_argument("--curriculum", action="store_true",
+                   help="grow the largest k from 1 (the views' inverse dynamics) to --horizon over the first half")
     t.add_argument("--every", type=int, default=250, help="steps between held-out measurements")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--set", action="append", help="a config override for the navigation policy (repeatable)")
