@@ -2,11 +2,12 @@
 (x_t, x_{t+k}, a_t) triples, from exploration episodes of a run's own explorer, teach it to compare a view with a
 goal view, which 50 PPO updates do not (session 45)? Self-supervised: the explorer's walks and their own later
 views, no position and no reward. The label is the action the explorer took at x_t on its way to x_{t+k}, k drawn
-from 1..horizon (GCSL's relabelling, without its iterations).
+from 1..horizon (GCSL's relabelling, without its iterations; --relabel raw), or the first action of that walk with
+its loops erased, k its erased length (--relabel loop_erased, `LoopErasedPairs`).
 
     python docs/results/nav_dev_h2/gcbc.py collect BASE_RUN --episodes 50 --seed 0 --out W.npz
     python docs/results/nav_dev_h2/gcbc.py train BASE_RUN --walks W.npz [--walks W2.npz] --out RUN
-        [--horizon 15] [--curriculum] [--steps 3000] [--batch 128] [--lr 3e-4] [--set SECTION.FIELD=VALUE ...]
+        [--relabel raw|loop_erased] [--horizon 15] [--curriculum] [--steps 3000] [--batch 128] [--lr 3e-4] [--set SECTION.FIELD=VALUE ...]
 
 `train` writes RUN as a finished run (config.json, house.json, checkpoints/final.pt with R and the explorer of
 BASE_RUN and the cloned navigation policy), which entrance_trials.py judges as it is and `selfnav train --init-from
@@ -17,6 +18,8 @@ accuracy along training with each triple's own goal view and with another triple
 from __future__ import annotations
 
 import argparse
+import array
+import hashlib
 import json
 import os
 import sys
@@ -57,13 +60,71 @@ def collect(a) -> None:
     np.savez(a.out, views=np.stack(views), actions=np.stack(actions), house=str(house), base=a.base)
 
 
-def triples(views, actions, rng, n: int, horizon: int):
-    """n triples (episode, t, t + k) with k uniform in 1..horizon, within an episode."""
-    N, L = actions.shape
-    e = rng.integers(0, N, n)
-    t = rng.integers(0, L, n)
-    k = rng.integers(1, horizon + 1, n)
-    return e, t, np.minimum(t + k, L)
+class RawPairs:
+    """Triples (episode, t, t + k) with k uniform in 1..h, within an episode; the label is the explorer's action at t
+    (GCSL's relabelling)."""
+
+    def __init__(self, views, actions, window: int = 0):
+        self.views, self.actions = views, actions
+
+    def sample(self, rng, n: int, h: int):
+        """(e, t, goal step, label, k): n triples whose k is at most h."""
+        N, L = self.actions.shape
+        e, t, k = rng.integers(0, N, n), rng.integers(0, L, n), rng.integers(1, h + 1, n)
+        g = np.minimum(t + k, L)
+        return e, t, g, self.actions[e, t], g - t
+
+
+def view_ids(views) -> np.ndarray:
+    """[N, L + 1] ids, equal for byte-identical views within an episode (the simulator is deterministic: a view
+    recurs exactly when the agent stands again where and as it stood)."""
+    ids = np.zeros(views.shape[:2], np.int64)
+    for e in range(len(views)):
+        seen: dict[bytes, int] = {}
+        for t in range(views.shape[1]):
+            ids[e, t] = seen.setdefault(hashlib.blake2b(views[e, t].tobytes(), digest_size=16).digest(), len(seen))
+    return ids
+
+
+class LoopErasedPairs:
+    """Triples (episode, t, u) whose walk from t to u, with its loops erased (a view seen again on the way cuts the
+    path back to its first visit; a blocked step is a loop of one), is k = 1..horizon steps long, u - t <= window;
+    the label is the first action of that erased path: the action the walk took when it left x_t for the last time
+    before u. Self-supervised: it needs only the views and the actions."""
+
+    def __init__(self, views, actions, window: int, horizon: int = 40):
+        ids, (N, L) = view_ids(views), actions.shape
+        cols = {c: array.array("i") for c in "etufk"}
+        for e in range(N):
+            for t in range(L):
+                stack, pos, first = [ids[e, t]], {ids[e, t]: 0}, -1
+                for u in range(t + 1, min(L, t + window) + 1):
+                    if len(stack) == 1:  # leaving x_t (again): the erased path's first action
+                        first = actions[e, u - 1]
+                    v = ids[e, u]
+                    if v in pos:  # a loop: back to v's place on the path
+                        for w in stack[pos[v] + 1:]:
+                            del pos[w]
+                        del stack[pos[v] + 1:]
+                    else:
+                        pos[v] = len(stack)
+                        stack.append(v)
+                    if 1 <= len(stack) - 1 <= horizon:
+                        for c, x in zip("etufk", (e, t, u, first, len(stack) - 1)):
+                            cols[c].append(int(x))
+        rows = {c: np.frombuffer(cols[c], np.int32) for c in cols}
+        order = np.argsort(rows["k"], kind="stable")
+        self.rows = {c: r[order] for c, r in rows.items()}
+
+    def sample(self, rng, n: int, h: int):
+        """(e, t, goal step, label, k): n triples drawn uniformly from those whose k is at most h."""
+        top = int(np.searchsorted(self.rows["k"], h, side="right"))
+        i = rng.integers(0, top, n)
+        r = self.rows
+        return r["e"][i], r["t"][i], r["u"][i], r["f"][i].astype(np.int64), r["k"][i]
+
+
+RELABEL = {"raw": RawPairs, "loop_erased": LoopErasedPairs}
 
 
 def logits_of(nav, rnet, obs, goal):
@@ -81,14 +142,13 @@ BUCKETS = ((1, 1), (2, 5), (6, 15), (16, 40))
 
 
 @torch.no_grad()
-def held_out(nav, rnet, views, actions, horizon: int, n: int = 2000) -> dict:
+def held_out(nav, rnet, pairs, horizon: int, n: int = 2000) -> dict:
     """Action accuracy on n fixed held-out triples with their own goal views and with the goal views of other
     triples (shifted by one), over all of them and per range of k (BUCKETS, as 'own_1-1'...), and the share of the
-    commonest action (what a goal-blind policy can reach)."""
-    rng = np.random.default_rng(123)
-    e, t, g = triples(views, actions, rng, n, horizon)
-    obs, goal, act = torch.from_numpy(views[e, t]), torch.from_numpy(views[e, g]), torch.from_numpy(actions[e, t])
-    k = g - t
+    commonest label (what a goal-blind policy can reach)."""
+    e, t, g, label, k = pairs.sample(np.random.default_rng(123), n, horizon)
+    views = pairs.views
+    obs, goal, act = torch.from_numpy(views[e, t]), torch.from_numpy(views[e, g]), torch.from_numpy(label)
     nav.eval()
     out = {}
     for name, gv in (("own", goal), ("wrong", goal.roll(1, 0))):
@@ -99,7 +159,7 @@ def held_out(nav, rnet, views, actions, horizon: int, n: int = 2000) -> dict:
             sel = (k >= lo) & (k <= hi)
             if sel.any():
                 out[f"{name}_{lo}-{hi}"] = round(float(hit[sel].mean()), 4)
-    out["commonest"] = float(np.bincount(actions[e, t], minlength=3).max() / n)
+    out["commonest"] = float(np.bincount(label, minlength=3).max() / n)
     nav.train()
     return out
 
@@ -122,24 +182,27 @@ def train(a) -> None:
     views = np.concatenate([d["views"] for d in data])
     actions = np.concatenate([d["actions"] for d in data])
     n_test = max(1, len(views) // 10)  # the last tenth of the episodes is held out
-    tr_v, tr_a, te_v, te_a = views[:-n_test], actions[:-n_test], views[-n_test:], actions[-n_test:]
+    make = RELABEL[a.relabel]
+    train_pairs = make(views[:-n_test], actions[:-n_test], a.window, a.horizon)
+    test_pairs = make(views[-n_test:], actions[-n_test:], a.window, a.horizon)
     opt = torch.optim.Adam([p for n, p in nav.named_parameters() if not n.startswith(("v.", "reach."))], lr=a.lr)
     rng = np.random.default_rng(a.seed)
-    curve = [{"step": 0, **held_out(nav, rnet, te_v, te_a, a.horizon)}]
+    curve = [{"step": 0, **held_out(nav, rnet, test_pairs, a.horizon)}]
     print(json.dumps(curve[-1]), file=sys.stderr, flush=True)
     t0, losses = time.time(), []
     nav.train()
     for step in range(1, a.steps + 1):
-        e, t, g = triples(tr_v, tr_a, rng, a.batch, horizon_at(step, a.steps, a.horizon, a.curriculum))
-        logits = logits_of(nav, rnet, torch.from_numpy(tr_v[e, t]), torch.from_numpy(tr_v[e, g]))
-        loss = F.cross_entropy(logits, torch.from_numpy(tr_a[e, t]))
+        e, t, g, label, _ = train_pairs.sample(rng, a.batch, horizon_at(step, a.steps, a.horizon, a.curriculum))
+        v = train_pairs.views
+        logits = logits_of(nav, rnet, torch.from_numpy(v[e, t]), torch.from_numpy(v[e, g]))
+        loss = F.cross_entropy(logits, torch.from_numpy(label))
         opt.zero_grad()
         loss.backward()
         opt.step()
         losses.append(loss.item())
         if step % a.every == 0 or step == a.steps:
             curve.append({"step": step, "loss": float(np.mean(losses[-a.every:])),
-                          **held_out(nav, rnet, te_v, te_a, a.horizon), "seconds": round(time.time() - t0, 1)})
+                          **held_out(nav, rnet, test_pairs, a.horizon), "seconds": round(time.time() - t0, 1)})
             print(json.dumps(curve[-1]), file=sys.stderr, flush=True)
     os.makedirs(os.path.join(a.out, "checkpoints"), exist_ok=True)
     versions = dict(ck["versions"], navigate=0)
@@ -151,7 +214,7 @@ def train(a) -> None:
         json.dump({"house": run_house(a.base)}, f)
     with open(os.path.join(a.out, "gcbc.json"), "w") as f:
         json.dump({"base": a.base, "walks": a.walks, "episodes": len(views), "held_out_episodes": n_test,
-                   "horizon": a.horizon, "curriculum": a.curriculum, "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed,
+                   "relabel": a.relabel, "window": a.window, "horizon": a.horizon, "curriculum": a.curriculum, "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed,
                    "overrides": a.set or [], "curve": curve}, f, indent=1)
 
 
@@ -171,6 +234,10 @@ def main(argv=None) -> int:
     t.add_argument("--steps", type=int, default=3000)
     t.add_argument("--batch", type=int, default=128)
     t.add_argument("--lr", type=float, default=3e-4)
+    t.add_argument("--relabel", choices=sorted(RELABEL), default="raw",
+                   help="raw: the explorer's action at t, k = u - t; loop_erased: the first action of the walk "
+                        "from t to u with its loops erased, k its length (LoopErasedPairs)")
+    t.add_argument("--window", type=int, default=60, help="loop_erased: the longest walk (u - t) it looks along")
     t.add_argument("--curriculum", action="store_true",
                    help="grow the largest k from 1 (the views' inverse dynamics) to --horizon over the first half")
     t.add_argument("--every", type=int, default=250, help="steps between held-out measurements")
