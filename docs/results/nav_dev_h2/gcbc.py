@@ -93,6 +93,7 @@ class LoopErasedPairs:
     before u. Self-supervised: it needs only the views and the actions."""
 
     def __init__(self, views, actions, window: int, horizon: int = 40):
+        self.views = views
         ids, (N, L) = view_ids(views), actions.shape
         cols = {c: array.array("i") for c in "etufk"}
         for e in range(N):
