@@ -13,6 +13,8 @@ its loops erased, k its erased length (--relabel loop_erased, `LoopErasedPairs`)
 BASE_RUN and the cloned navigation policy), which entrance_trials.py judges as it is and `selfnav train --init-from
 RUN/checkpoints/final.pt --set stages.nav_init=checkpoint` fine-tunes; RUN/gcbc.json holds the held-out action
 accuracy along training with each triple's own goal view and with another triple's (the goal-use control).
+
+    python docs/results/nav_dev_h2/gcbc.py table RUN/gcbc.json ...   # the last held-out figures, as a table
 """
 
 from __future__ import annotations
@@ -219,6 +221,26 @@ def train(a) -> None:
                    "overrides": a.set or [], "curve": curve}, f, indent=1)
 
 
+def table(a) -> None:
+    """A markdown row per cloning (its gcbc.json, or RUN/gcbc.json): the held-out accuracy at its last step, with
+    the own goal views and with wrong ones, over all triples and per range of k."""
+    cols = ["all"] + [f"{lo}-{hi}" for lo, hi in BUCKETS]
+    print("| cloning | relabel | horizon | steps | commonest | " + " | ".join(f"k {c}, own / wrong" if c != "all"
+                                                                         else "all, own / wrong" for c in cols) + " |")
+    print("|---" * (5 + len(cols)) + "|")
+    for path in a.files:
+        d = json.load(open(path if path.endswith(".json") else os.path.join(path, "gcbc.json")))
+        last = d["curve"][-1]
+        cells = []
+        for c in cols:
+            own, wrong = (last.get(n if c == "all" else f"{n}_{c}") for n in ("own", "wrong"))
+            cells.append("" if own is None else f"{100 * own:.1f} / {100 * wrong:.1f}")
+        h = f"{d['horizon']}{' (grown)' if d.get('curriculum') else ''}"
+        name = os.path.basename(path).removesuffix(".json")
+        print(f"| {name} | {d.get('relabel', 'raw')} | {h} | {d['steps']} | {100 * last['commonest']:.1f} | "
+              + " | ".join(cells) + " |")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -244,7 +266,12 @@ def main(argv=None) -> int:
     t.add_argument("--every", type=int, default=250, help="steps between held-out measurements")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--set", action="append", help="a config override for the navigation policy (repeatable)")
+    b = sub.add_parser("table", help="print the held-out accuracies of clonings as a markdown table")
+    b.add_argument("files", nargs="+", help="gcbc.json files or run folders")
     a = ap.parse_args(argv)
+    if a.cmd == "table":
+        table(a)
+        return 0
     torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "1")))
     (collect if a.cmd == "collect" else train)(a)
     return 0
