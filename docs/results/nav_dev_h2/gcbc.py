@@ -15,6 +15,7 @@ RUN/checkpoints/final.pt --set stages.nav_init=checkpoint` fine-tunes; RUN/gcbc.
 accuracy along training with each triple's own goal view and with another triple's (the goal-use control).
 
     python docs/results/nav_dev_h2/gcbc.py table RUN/gcbc.json ...   # the last held-out figures, as a table
+    python docs/results/nav_dev_h2/gcbc.py stats W.npz ...            # forward steps, blocked ones, repeated views
 """
 
 from __future__ import annotations
@@ -34,17 +35,17 @@ import torch.nn.functional as F
 from selfnav.agent.config import apply_overrides
 from selfnav.agent.models import build_models
 from selfnav.agent.nets import takes_g, warm_start_navigation
-from selfnav.evaluation.agents import PolicyAgent, run_house
+from selfnav.evaluation.agents import PolicyAgent, RandomAgent, run_house
 from selfnav.evaluation.run_eval import agent_cfg, eval_env
 
 
 def collect(a) -> None:
-    """--episodes exploration episodes of BASE_RUN's explorer from the entrance (the exploration stage's episode
-    length), their views [N, L+1, H, W, 3] and actions [N, L]."""
+    """--episodes exploration episodes of BASE_RUN's explorer (--random: of random actions) from the entrance (the
+    exploration stage's episode length), their views [N, L+1, H, W, 3] and actions [N, L]."""
     cfg = agent_cfg(a.base)
     house, L = run_house(a.base), cfg.ppo.episode_len
     env = eval_env(house, cfg)
-    agent = PolicyAgent.from_run(a.base, seed=a.seed)
+    agent = RandomAgent(a.seed) if a.random else PolicyAgent.from_run(a.base, seed=a.seed)
     views, actions = [], []
     t0 = time.time()
     for i in range(a.episodes):
@@ -221,6 +222,23 @@ def train(a) -> None:
                    "overrides": a.set or [], "curve": curve}, f, indent=1)
 
 
+def stats(a) -> None:
+    """What the walks of each file do: the share of forward steps (action 0), of those that left the view as it
+    was (blocked), of views that repeat an earlier view of their episode, and the distinct views per episode."""
+    print("| walks | episodes | forward % | forward steps blocked % | views seen before in the episode % | "
+          "distinct views per episode |")
+    print("|---|---|---|---|---|---|")
+    for path in a.walks:
+        d = np.load(path)
+        views, actions = d["views"][:a.episodes], d["actions"][:a.episodes]
+        ids = view_ids(views)
+        distinct = np.array([len(np.unique(row)) for row in ids])
+        blocked = (views[:, 1:] == views[:, :-1]).all(axis=(2, 3, 4))
+        fwd = actions == 0
+        print(f"| {os.path.basename(path)} | {len(views)} | {100 * fwd.mean():.1f} | {100 * blocked[fwd].mean():.1f} | "
+              f"{100 * (1 - distinct.sum() / ids.size):.1f} | {distinct.mean():.1f} |")
+
+
 def table(a) -> None:
     """A markdown row per cloning (its gcbc.json, or RUN/gcbc.json): the held-out accuracy at its last step, with
     the own goal views and with wrong ones, over all triples and per range of k."""
@@ -249,6 +267,7 @@ def main(argv=None) -> int:
     c.add_argument("--episodes", type=int, default=50)
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--out", required=True)
+    c.add_argument("--random", action="store_true", help="random actions instead of the explorer's")
     t = sub.add_parser("train", help="clone the walks into a goal-conditioned navigation policy")
     t.add_argument("base")
     t.add_argument("--walks", action="append", required=True)
@@ -268,9 +287,12 @@ def main(argv=None) -> int:
     t.add_argument("--set", action="append", help="a config override for the navigation policy (repeatable)")
     b = sub.add_parser("table", help="print the held-out accuracies of clonings as a markdown table")
     b.add_argument("files", nargs="+", help="gcbc.json files or run folders")
+    w = sub.add_parser("stats", help="what walk files' episodes do (forward steps, blocked ones, repeated views)")
+    w.add_argument("walks", nargs="+")
+    w.add_argument("--episodes", type=int, default=20, help="the first N episodes of each file")
     a = ap.parse_args(argv)
-    if a.cmd == "table":
-        table(a)
+    if a.cmd in ("table", "stats"):
+        (table if a.cmd == "table" else stats)(a)
         return 0
     torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "1")))
     (collect if a.cmd == "collect" else train)(a)
