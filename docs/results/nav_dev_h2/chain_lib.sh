@@ -1,7 +1,7 @@
 # Shared by the chain scripts from session 13 on: session 12's base and eval set on development house 2; nav trains a
 # navigation stage from that base under the paper's protocol and evaluates it; one trains session 14's diagnostic
 # setting (the supervised baseline, no exploration phase, respawn, one actor and one learner thread), with SUP;
-# entrance and judge run entrance_trials.py (from session 45 on).
+# entrance and judge run entrance_trials.py (from session 45 on); clone trains gcbc.py on session 46's walks.
 cd /work/main
 mkdir -p runs  # a fresh checkout has none
 source .venv/bin/activate
@@ -31,4 +31,8 @@ entrance() {  # name, entrance_trials.py flags...: judges runs/h2_<name> from th
 }
 judge() {  # name, goal range, trials per goal: its own goal views and wrong ones side by side, into $D/<name>_<range>{,_wrong}.json
   entrance $1 --goals $2 --trials $3 --json $D/$1_$2.json & entrance $1 --goals $2 --trials $3 --wrong-goals --json $D/$1_$2_wrong.json & wait
+}
+clone() {  # name, gcbc.py train flags...: clones session 46's walks into runs/h2_<name>, its gcbc.json into $D
+  [ -f runs/h2_$1/checkpoints/final.pt ] || python docs/results/nav_dev_h2/gcbc.py train runs/arms_base_h2 --walks runs/gcbc_walks_h2_s0.npz --walks runs/gcbc_walks_h2_s1.npz --out runs/h2_$1 --steps 3000 "${@:2}" $SUP > runs/h2_$1.log 2>&1
+  cp runs/h2_$1/gcbc.json $D/$1.json || { echo "$(date +%T) $1 FAILED"; return 1; }; echo "$(date +%T) $1 done"
 }

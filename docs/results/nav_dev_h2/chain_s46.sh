@@ -4,17 +4,13 @@
 # clonings side by side (horizons 15 and 40, 3000 steps). Both stayed at the commonest action's accuracy, so the
 # chain was stopped there (its judging and fine-tuning moved to chain_s46b.sh, from another cloning). Run with
 # PYTHONPATH at a frozen worktree.
-source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge(), clone()
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
 D=docs/results/nav_dev_h2/s46
 G=docs/results/nav_dev_h2/gcbc.py
 mkdir -p $D
 walks() { [ -f runs/gcbc_walks_h2_s$1.npz ] || python $G collect runs/arms_base_h2 --episodes 100 --seed $1 --out runs/gcbc_walks_h2_s$1.npz 2> runs/gcbc_walks_h2_s$1.log; }
-clone() {  # name, horizon
-  [ -f runs/h2_$1/checkpoints/final.pt ] || python $G train runs/arms_base_h2 --walks runs/gcbc_walks_h2_s0.npz --walks runs/gcbc_walks_h2_s1.npz --out runs/h2_$1 --horizon $2 --steps 3000 $SUP > runs/h2_$1.log 2>&1
-  cp runs/h2_$1/gcbc.json $D/$1.json; echo "$(date +%T) $1 done"
-}
 walks 0 & walks 1 & wait; echo "$(date +%T) walks done"
-clone gcbc15 15 & clone gcbc40 40 & wait
+clone gcbc15 --horizon 15 & clone gcbc40 --horizon 40 & wait
 echo "$(date +%T) chain finished"

@@ -4,16 +4,11 @@
 # over the first half), alone on two threads, on chain_s46.sh's walks; then session 45's g10 and g100 settings
 # fine-tuned from it (stages.nav_init=checkpoint), side by side, each judged with its own goal views and wrong ones
 # on goals 1-10 (20 trials). Run with PYTHONPATH at a frozen worktree.
-source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge()
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # one(): session 14's supervised diagnostic; entrance(), judge(), clone()
 BASE=runs/arms_base_h2/checkpoints/final.pt
 ES=runs/h2_s44_evalset.npz
 D=docs/results/nav_dev_h2/s46
-G=docs/results/nav_dev_h2/gcbc.py
 mkdir -p $D
-clone() {  # name, gcbc.py train flags...
-  [ -f runs/h2_$1/checkpoints/final.pt ] || python $G train runs/arms_base_h2 --walks runs/gcbc_walks_h2_s0.npz --walks runs/gcbc_walks_h2_s1.npz --out runs/h2_$1 --steps 3000 "${@:2}" $SUP > runs/h2_$1.log 2>&1
-  cp runs/h2_$1/gcbc.json $D/$1.json || { echo "$(date +%T) $1 FAILED"; return 1; }; echo "$(date +%T) $1 done"
-}
 OMP_NUM_THREADS=2 clone gcbcle20 --relabel loop_erased --horizon 20 --curriculum || exit 1
 G10="--set stages.navigate_rewards=oracle_goal --set stages.train_goals=1,2,3,4,5,6,7,8,9,10"
 PRE="--set stages.nav_init=checkpoint"
