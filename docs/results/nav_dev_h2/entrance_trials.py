@@ -3,10 +3,11 @@ navigate straight to it (no exploration phase), within a step budget; success wi
 The test of session 14's one-goal diagnostic (stages.train_goals, stages.nav_respawn), for a run and for Random.
 
     python docs/results/nav_dev_h2/entrance_trials.py RUN --eval-set ES --goals 2 [--goals 1-10] [--trials 20]
-        [--steps 300] [--random] [--wrong-goals] [--json OUT]
+        [--steps 300] [--random] [--goal-blind] [--wrong-goals] [--json OUT]
 
 --wrong-goals shows each goal g the view of goal (g + N/2) mod N of the N in the set (`EvalSet.with_wrong_views`,
-as `selfnav eval --wrong-goals`); success and SPL are still measured at goal g.
+as `selfnav eval --wrong-goals`); success and SPL are still measured at goal g. --goal-blind walks with the run's
+exploration policy, never shown the goal (`PolicyAgent`'s goal_blind, as `selfnav eval --goal-blind`).
 """
 
 from __future__ import annotations
@@ -55,13 +56,14 @@ def main(argv=None) -> int:
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--random", action="store_true", help="the Random agent instead of the run's policies")
+    ap.add_argument("--goal-blind", action="store_true", help="the run's explorer, never shown the goal")
     ap.add_argument("--wrong-goals", action="store_true", help="show each goal another goal's view (a control)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     cfg = agent_cfg(a.run)
     es = EvalSet.load(a.eval_set)
     env = eval_env(es.house, cfg)
-    agent = RandomAgent(0) if a.random else PolicyAgent.from_run(a.run, seed=0)
+    agent = RandomAgent(0) if a.random else PolicyAgent.from_run(a.run, seed=0, goal_blind=a.goal_blind)
     goals = sorted({k for g in a.goals for k in goal_indices(g)})
     shown = es.with_wrong_views() if a.wrong_goals else es
     rows = {k: [trial(env, agent, es.states[k], shown.views[k], a.steps, seed=1000 * k + i) for i in range(a.trials)]
@@ -71,7 +73,7 @@ def main(argv=None) -> int:
                 for k, v in rows.items()}
     flat = [r for v in rows.values() for r in v]
     terms = spl_terms(*goal_columns(flat))  # the evaluation's SPL, one term per trial
-    res = {"run": a.run, "agent": "random" if a.random else "run", "trials_per_goal": a.trials, "steps": a.steps,
+    res = {"run": a.run, "agent": "random" if a.random else "goal_blind" if a.goal_blind else "run", "trials_per_goal": a.trials, "steps": a.steps,
            "wrong_goals": a.wrong_goals,
            "success": success_rate(goal_columns(flat)[0]), "spl": float(np.mean(terms)),
            "spl_se": standard_error(terms), "per_goal": per_goal}
