@@ -139,6 +139,9 @@ def _learner_core(cfg, out, run, seed, resume, log, init=None, device="cpu"):
             f"{core.counters['env_steps']}")
     elif init is not None:
         core.init_from(*init)
+    if cfg.stages.nav_init == "checkpoint" and core.stage in ("rnet", "explore"):  # fail now, not after two stages
+        raise ValueError("stages.nav_init=checkpoint needs --init-from a checkpoint that holds a navigation policy, "
+                         "with --init-stage navigate")
     return core
 
 

@@ -161,7 +161,11 @@ def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path
     path = str(tmp_path / "base" / "checkpoints" / "latest.pt")
     logs = []
     core = LearnerCore(cfg, "r", str(tmp_path / "nav"), seed=1, log=logs.append)
-    if nav_init == "checkpoint":  # its navigation policy, once the checkpoint holds one
+    if nav_init == "checkpoint":  # its navigation policy, once the checkpoint holds one; a run without one stops at once
+        from selfnav.runtime.runs import _learner_core
+
+        with pytest.raises(ValueError, match="nav_init=checkpoint needs --init-from a checkpoint that holds a nav"):
+            _learner_core(cfg, str(tmp_path / "fresh"), "r", 0, False, lambda s: None)
         with pytest.raises(ValueError, match="nav_init=checkpoint needs --init-from a checkpoint that holds a nav"):
             core.init_from(path, "navigate")
         base.versions["navigate"] = 0

@@ -73,8 +73,8 @@ def main(argv=None) -> int:
                 for k, v in rows.items()}
     flat = [r for v in rows.values() for r in v]
     terms = spl_terms(*goal_columns(flat))  # the evaluation's SPL, one term per trial
-    res = {"run": a.run, "agent": "random" if a.random else "goal_blind" if a.goal_blind else "run", "trials_per_goal": a.trials, "steps": a.steps,
-           "wrong_goals": a.wrong_goals,
+    res = {"run": a.run, "agent": "random" if a.random else "goal_blind" if a.goal_blind else "run",
+           "trials_per_goal": a.trials, "steps": a.steps, "wrong_goals": a.wrong_goals,
            "success": success_rate(goal_columns(flat)[0]), "spl": float(np.mean(terms)),
            "spl_se": standard_error(terms), "per_goal": per_goal}
     if a.json:

@@ -7,7 +7,8 @@ its loops erased, k its erased length (--relabel loop_erased, `LoopErasedPairs`)
 
     python docs/results/nav_dev_h2/gcbc.py collect BASE_RUN --episodes 50 --seed 0 --out W.npz
     python docs/results/nav_dev_h2/gcbc.py train BASE_RUN --walks W.npz [--walks W2.npz] --out RUN
-        [--relabel raw|loop_erased] [--horizon 15] [--curriculum] [--steps 3000] [--batch 128] [--lr 3e-4] [--set SECTION.FIELD=VALUE ...]
+        [--relabel raw|loop_erased] [--horizon 15] [--curriculum] [--steps 3000] [--batch 128] [--lr 3e-4]
+        [--set SECTION.FIELD=VALUE ...]
 
 `train` writes RUN as a finished run (config.json, house.json, checkpoints/final.pt with R and the explorer of
 BASE_RUN and the cloned navigation policy), which entrance_trials.py judges as it is and `selfnav train --init-from
@@ -218,8 +219,9 @@ def train(a) -> None:
         json.dump({"house": run_house(a.base)}, f)
     with open(os.path.join(a.out, "gcbc.json"), "w") as f:
         json.dump({"base": a.base, "walks": a.walks, "episodes": len(views), "held_out_episodes": n_test,
-                   "relabel": a.relabel, "window": a.window, "horizon": a.horizon, "curriculum": a.curriculum, "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed,
-                   "overrides": a.set or [], "curve": curve}, f, indent=1)
+                   "relabel": a.relabel, "window": a.window, "horizon": a.horizon, "curriculum": a.curriculum,
+                   "steps": a.steps, "batch": a.batch, "lr": a.lr, "seed": a.seed, "overrides": a.set or [],
+                   "curve": curve}, f, indent=1)
 
 
 def stats(a) -> None:
