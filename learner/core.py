@@ -68,6 +68,11 @@ def episode_figures(stats: list[dict]) -> dict:
     return row
 
 
+NAV_INIT_CHECKPOINT_NEEDS = ("stages.nav_init=checkpoint needs --init-from a checkpoint that holds a navigation policy, "
+                             "with --init-stage navigate")
+"""The error of a run with stages.nav_init=checkpoint and no navigation policy to start from."""
+
+
 class LearnerCore:
     def __init__(self, cfg: Config, run: str, out: str, seed: int = 0, log=print, device: str | torch.device = "cpu"):
         self.cfg, self.run, self.out, self.log = cfg, run, out, log
@@ -352,18 +357,15 @@ class LearnerCore:
         nav, exp = self.models["navigate"], self.models["explore"]
         if self.cfg.stages.nav_init == "checkpoint":
             if checkpoint is None or checkpoint["versions"].get("navigate", -1) < 0:
-                raise ValueError("stages.nav_init=checkpoint needs --init-from a checkpoint that holds a navigation "
-                                 "policy")
+                raise ValueError(NAV_INIT_CHECKPOINT_NEEDS)
             nav.load_state_dict(checkpoint["models"]["navigate"])  # (mis-shaped or missing tensors raise)
             self.log("stage navigate: the navigation policy starts as the --init-from checkpoint's")
-            self.versions["navigate"] = 0
-            self._set_stage("navigate")
-            return
-        parts = warm_start_navigation(nav, exp, whole=self.cfg.stages.nav_init == "explore")
-        if getattr(nav, "reach", None) is not None:  # policy.goal_reach: R's f, as trained, frozen into the policy
-            nav.reach.load_from(self.models["rnet"])
-            parts.append("R's f (frozen: policy.goal_reach)")
-        self.log(f"stage navigate: the navigation policy starts with the exploration policy's {', '.join(parts)}")
+        else:
+            parts = warm_start_navigation(nav, exp, whole=self.cfg.stages.nav_init == "explore")
+            if getattr(nav, "reach", None) is not None:  # policy.goal_reach: R's f, as trained, frozen into the policy
+                nav.reach.load_from(self.models["rnet"])
+                parts.append("R's f (frozen: policy.goal_reach)")
+            self.log(f"stage navigate: the navigation policy starts with the exploration policy's {', '.join(parts)}")
         self.versions["navigate"] = 0
         self._set_stage("navigate")
 

@@ -20,7 +20,7 @@ from selfnav.agent.config import Config
 from selfnav.dashboards.live import LiveView
 from selfnav.storage.progress import progress_bar
 from selfnav.dashboards.mcap_record import WireRecorder
-from selfnav.learner.core import LearnerCore
+from selfnav.learner.core import NAV_INIT_CHECKPOINT_NEEDS, LearnerCore
 from selfnav.protocol.transport import (InProcBus, InProcTransport, ZenohSettings, ZenohTransport, read_auth_file,
                                         write_auth_file)
 from selfnav.runtime.child import selfnav_argv, selfnav_env
@@ -140,8 +140,7 @@ def _learner_core(cfg, out, run, seed, resume, log, init=None, device="cpu"):
     elif init is not None:
         core.init_from(*init)
     if cfg.stages.nav_init == "checkpoint" and core.stage in ("rnet", "explore"):  # fail now, not after two stages
-        raise ValueError("stages.nav_init=checkpoint needs --init-from a checkpoint that holds a navigation policy, "
-                         "with --init-stage navigate")
+        raise ValueError(NAV_INIT_CHECKPOINT_NEEDS)
     return core
 
 
