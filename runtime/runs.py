@@ -17,7 +17,6 @@ import torch
 
 from selfnav.actors.core import ActorCore
 from selfnav.agent.config import Config
-from selfnav.dashboards.live import LiveView
 from selfnav.storage.progress import progress_bar
 from selfnav.dashboards.mcap_record import WireRecorder
 from selfnav.learner.core import NAV_INIT_CHECKPOINT_NEEDS, LearnerCore
@@ -103,6 +102,7 @@ class Progress:
 def _live(target, run, role):
     if not target:
         return None
+    from selfnav.dashboards.live import LiveView  # here: a run without a dashboard never loads rerun (~1 s a process)
 
     return LiveView(target, run, role)
 

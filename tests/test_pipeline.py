@@ -94,17 +94,6 @@ def test_the_navigation_stage_adds_the_hindsight_and_explorer_terms_where_set(tm
     assert not any("losses/explorer_kl" in r or "losses/hindsight" in r for r in rows if r["stage"] == "explore")
 
 
-def test_two_actors_over_zenoh_loopback(tmp_path):
-    out = str(tmp_path / "run")
-    proc = subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out",
-                           out, "--actors", "2", "--no-progress"], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    log = open(os.path.join(out, "log.txt")).read()
-    assert "actor/a0 joined" in log and "actor/a1 joined" in log
-    assert "stage navigate -> done" in log
-    assert [r["stage"] for r in _rows(out)][-1] == "navigate"
-
-
 def _episode(version, J=2, H=32):
     T = len(version)
     return {"obs": np.zeros((T, H, H, 3), np.uint8), "actions": np.zeros(T, np.int64), "logp": np.zeros(T, np.float32),
@@ -185,41 +174,62 @@ def test_resume_restores_counters_and_weights(tmp_path):
 
 def test_router_topology_as_in_compose(tmp_path):
     """The compose layout without Docker: a Python Zenoh router; learner and actor both connect to it, every process
-    with the same credentials file (as compose mounts deploy/auth.txt). The router is killed (-9) and restarted once
-    training has begun: both reconnect and the run finishes."""
+    with the same credentials file (as compose mounts deploy/auth.txt) and the learner always started with --resume
+    (as compose starts it). Once training has begun the router is killed (-9) and restarted: both reconnect. Then the
+    learner is killed (-9) after its next update (checkpoint every update) and started again, as compose's
+    `restart: on-failure` does: it goes on from its checkpoint, the actor (still running) rejoins, and the run
+    finishes with one row per update."""
+    import signal
+
     from selfnav.protocol.transport import write_auth_file
     from selfnav.runtime.runs import free_endpoint
 
     ep = free_endpoint()
+    out = str(tmp_path / "run")
     auth = write_auth_file(str(tmp_path / "auth.txt"))
     py = [sys.executable, "-m", "selfnav"]
-    common = ["--preset", "tiny", "--house", "1", "--run", "routed", "--auth", auth]
+    common = ["--preset", "tiny", "--house", "1", "--run", f"routed{os.getpid()}", "--auth", auth]
     start_router = lambda: subprocess.Popen(py + ["router", "--listen", ep, "--auth", auth],  # noqa: E731
                                             stderr=subprocess.DEVNULL)
+    lcmd = py + ["learner", *common, "--out", out, "--listen", "none", "--connect", ep, "--no-progress", "--resume",
+                 "--set", "stages.explore_updates=8", "--set", "runtime.checkpoint_every=1"]
+    explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
     router = start_router()
     actor = learner = None
-    log = tmp_path / "log.txt"
+    log = os.path.join(out, "log.txt")
+    text = lambda: open(log).read() if os.path.exists(log) else ""  # noqa: E731
     try:
-        learner = subprocess.Popen(py + ["learner", *common, "--out", str(tmp_path), "--listen", "none", "--connect",
-                                         ep, "--no-progress", "--set", "stages.explore_updates=12"],
-                                   stderr=subprocess.PIPE, text=True)
-        actor = subprocess.Popen(py + ["actor", *common, "--id", "auto", "--connect", ep,
-                                       "--zenoh-mode", "client"], stderr=subprocess.DEVNULL)
-        assert wait_until(lambda: log.exists() and "stage rnet -> explore" in log.read_text(), 150)
+        learner = subprocess.Popen(lcmd, stderr=subprocess.DEVNULL)
+        actor = subprocess.Popen(py + ["actor", *common, "--id", "auto", "--connect", ep, "--zenoh-mode", "client"],
+                                 stderr=subprocess.DEVNULL)
+        assert wait_until(lambda: "stage rnet -> explore" in text(), 150)
         router.kill()
         router.wait(timeout=20)
-        assert wait_until(lambda: " left" in log.read_text(), 30)  # the learner saw the actor go
+        assert wait_until(lambda: " left" in text(), 30)  # the learner saw the actor go
         router = start_router()
+        assert wait_until(lambda: text().count(" joined") >= 2, 60)  # the actor came back through the new router
+        at = len(explored())
+        assert wait_until(lambda: len(explored()) > at, 120)
+        learner.send_signal(signal.SIGKILL)
+        learner.wait(timeout=30)
+        ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
+        assert ck["stage"] == "explore" and ck["counters"]["updates_explore"] < 8  # killed before the end
+        learner = subprocess.Popen(lcmd, stderr=subprocess.PIPE, text=True)
+        assert wait_until(lambda: "resumed from" in text(), 60)
+        resumed = text().split("resumed from")[-1]
+        assert f"'explore': {ck['versions']['explore']}" in resumed.splitlines()[0]  # where the checkpoint stood
         _, err = learner.communicate(timeout=240)
         assert learner.returncode == 0, err[-2000:]
         assert actor.wait(timeout=60) == 0
-        text = log.read_text()
-        assert "-> done" in text and text.count(" joined") >= 2  # the actor came back through the new router
+        resumed = text().split("resumed from")[-1]
+        assert " joined" in resumed and "-> done" in resumed  # the actor rejoined the restarted learner
     finally:
         for p in (learner, actor, router):
             if p is not None and p.poll() is None:
                 p.terminate()
                 p.wait(timeout=20)
+    assert explored() == list(range(1, 9))  # no update counted twice
+    assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
 
 
 def test_rerun_recording_of_a_run_verifies(tmp_path):
@@ -304,15 +314,6 @@ def _assert_stops(proc, sig, run, log):
     assert os.path.exists(os.path.join(os.path.dirname(log), "checkpoints", "latest.pt"))
 
 
-def test_launcher_stops_everything_on_sigterm(tmp_path):
-    import signal
-
-    run = f"term{os.getpid()}"
-    with _launched(tmp_path, run, "--actors", "1") as (proc, log):
-        _assert_stops(proc, signal.SIGTERM, run, log)
-        assert "SIGTERM: stopping learner and actors" in open(log).read()
-
-
 def test_launcher_restarts_a_killed_actor_and_stops_on_ctrl_c(tmp_path):
     """Also: the run seed (--seed 3) reaches the learner and every actor, a restarted actor getting a new one
     (1000 + 17 i + 100003 * 3 + 10000019 restarts, worked by hand)."""
@@ -370,19 +371,28 @@ def test_stage_throughput_from_metrics_rows():
                                "navigate": {"updates": 2, "env_steps": 1000, "steps_per_s": 200.0}}
 
 
-def test_a_run_killed_with_sigkill_resumes_without_duplicate_rows_or_temporary_files(tmp_path):
-    """The whole process group (launcher, learner, actors) SIGKILLed after the second exploration update, as a
-    crashed machine would be; `--resume` finishes the run."""
+def test_two_actors_over_zenoh_stopped_by_sigterm_then_sigkilled_resume_to_the_end(tmp_path):
+    """`selfnav train --actors 2` over Zenoh on loopback, stopped twice and finished by `--resume`: SIGTERM to the
+    launcher after the second exploration update (it stops learner and actors, exits 130 and leaves a checkpoint);
+    then, resumed, the whole process group (launcher, learner, actors) SIGKILLed after one more update, as a crashed
+    machine would be; the second `--resume` finishes the run with both actors."""
     import signal
 
     out = str(tmp_path / "run")
+    log = os.path.join(out, "log.txt")
     run = f"sigkill{os.getpid()}"
     args = [sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out", out, "--run", run,
-            "--actors", "1", "--no-progress", "--set", "stages.explore_updates=6", "--set", "runtime.checkpoint_every=1"]
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+            "--actors", "2", "--no-progress", "--set", "stages.explore_updates=8", "--set", "runtime.checkpoint_every=1"]
+    explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
         assert wait_until(lambda: os.path.exists(os.path.join(out, "metrics.jsonl")) and len(explored()) >= 2, 240)
+        _assert_stops(proc, signal.SIGTERM, run, log)
+        assert "SIGTERM: stopping learner and actors" in open(log).read()
+        stopped_at = len(explored())
+        proc = subprocess.Popen(args + ["--resume"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        assert wait_until(lambda: len(explored()) > stopped_at, 240)
         # a row the checkpoint does not cover, and a torn checkpoint write, as a kill at the wrong moment leaves
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(timeout=30)
@@ -392,63 +402,28 @@ def test_a_run_killed_with_sigkill_resumes_without_duplicate_rows_or_temporary_f
         for pid in _processes_of(run):
             os.kill(pid, signal.SIGKILL)
     ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
+    assert ck["stage"] == "explore" and ck["counters"]["updates_explore"] < 8  # killed before the end, as planned
     rows_before = _rows(out)
     with open(os.path.join(out, "metrics.jsonl"), "a") as f:
         f.write(json.dumps({"stage": "explore", "update": ck["counters"]["updates_explore"] + 1}) + "\n")
     open(os.path.join(out, "checkpoints", ".tmp-abc123latest.pt"), "wb").write(b"half a checkpoint")
     r = subprocess.run(args + ["--resume"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
-    log = open(os.path.join(out, "log.txt")).read()
-    assert f"stage {ck['stage']}" in log.split("resumed from")[-1].splitlines()[0]
+    last = open(log).read().split("resumed from")[-1]
+    assert f"stage {ck['stage']}" in last.splitlines()[0]
+    assert "actor/a0 joined" in last and "actor/a1 joined" in last and "stage navigate -> done" in last
     rows = _rows(out)
     assert rows[:ck["metrics_rows"]] == rows_before[:ck["metrics_rows"]]  # kept as they were
     for stage in ("explore", "navigate"):
         ups = [r["update"] for r in rows if r["stage"] == stage]
         assert ups == sorted(set(ups)) and ups[0] == 1  # strictly increasing: no update counted twice
-    assert [r["update"] for r in rows if r["stage"] == "explore"] == [1, 2, 3, 4, 5, 6]
+    assert [r["update"] for r in rows if r["stage"] == "explore"] == list(range(1, 9))
+    assert rows[-1]["stage"] == "navigate"
     orphaned = [json.loads(line) for line in open(os.path.join(out, "metrics.orphaned.jsonl"))]
     assert len(orphaned) == len(rows_before) + 1 - ck["metrics_rows"] >= 1  # moved aside, not lost
     assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
     for name in os.listdir(os.path.join(out, "checkpoints")):
         torch.load(os.path.join(out, "checkpoints", name), weights_only=True)  # no pickled code needed
-
-
-def test_a_learner_killed_with_sigkill_resumes_and_its_actor_rejoins(tmp_path):
-    """The learner alone is SIGKILLed after its second update (checkpoint every update) and restarted with --resume
-    on the same endpoint; the actor, still running, rejoins and the run finishes with one row per update."""
-    import signal
-
-    from selfnav.protocol.transport import write_auth_file
-    from selfnav.runtime.runs import free_endpoint
-
-    ep = free_endpoint()
-    out = str(tmp_path / "run")
-    auth = write_auth_file(str(tmp_path / "auth.txt"))
-    py = [sys.executable, "-m", "selfnav"]
-    common = ["--preset", "tiny", "--house", "1", "--run", f"lk{os.getpid()}", "--auth", auth]
-    lcmd = py + ["learner", *common, "--out", out, "--listen", ep, "--no-progress", "--set",
-                 "stages.explore_updates=6", "--set", "runtime.checkpoint_every=1"]
-    learner = subprocess.Popen(lcmd, stderr=subprocess.DEVNULL)
-    actor = subprocess.Popen(py + ["actor", *common, "--id", "a0", "--connect", ep], stderr=subprocess.DEVNULL)
-    try:
-        explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
-        assert wait_until(lambda: os.path.exists(os.path.join(out, "metrics.jsonl")) and len(explored()) >= 2, 240)
-        learner.send_signal(signal.SIGKILL)
-        learner.wait(timeout=30)
-        ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
-        learner = subprocess.Popen(lcmd + ["--resume"], stderr=subprocess.DEVNULL)
-        log = os.path.join(out, "log.txt")
-        assert wait_until(lambda: "resumed from" in open(log).read(), 60)
-        resumed = open(log).read().split("resumed from")[-1]
-        assert f"'explore': {ck['versions']['explore']}" in resumed.splitlines()[0]  # where the checkpoint stood
-        assert wait_until(lambda: "actor/a0 joined" in open(log).read().split("resumed from")[-1], 10)
-        assert learner.wait(timeout=240) == 0 and actor.wait(timeout=60) == 0
-    finally:
-        for p in (learner, actor):
-            if p.poll() is None:
-                p.kill()
-    assert explored() == [1, 2, 3, 4, 5, 6]  # no update counted twice
-    assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
 
 
 def test_a_navigator_that_attends_to_its_recent_views_trains_and_is_evaluated(tmp_path):
