@@ -2,10 +2,14 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import sys  # noqa: E402
 import time  # noqa: E402
+import traceback  # noqa: E402
+from types import SimpleNamespace  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+import torch  # noqa: E402
 
 from selfnav.agent.config import preset  # noqa: E402
 from selfnav.learner.core import LearnerCore  # noqa: E402
@@ -54,3 +58,28 @@ def wait_until(cond, timeout: float = 10.0, poll: float = 0.01) -> bool:
             return True
         time.sleep(poll)
     return False
+
+
+@pytest.fixture
+def cli(capsys):
+    """cli(*args): `selfnav ARGS` run in this process as the interpreter would run it, -> (returncode, stdout,
+    stderr). A subprocess per call spent seconds importing torch, PyBullet and Zenoh; the commands that start
+    learners and actors, or need their own process, keep a subprocess."""
+    from selfnav.cli import main
+
+    def run(*args):
+        capsys.readouterr()
+        threads = torch.get_num_threads()
+        try:
+            rc = main([str(a) for a in args])
+        except SystemExit as e:  # a message is printed to stderr, status 1, as the interpreter does
+            rc = e.code if e.code is None or isinstance(e.code, int) else print(e.code, file=sys.stderr) or 1
+        except Exception:  # noqa: BLE001 - an uncaught error: its traceback on stderr and status 1, as a process
+            traceback.print_exc()
+            rc = 1
+        finally:
+            torch.set_num_threads(threads)  # eval and rnet set --threads for the process
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=rc or 0, stdout=out, stderr=err)
+
+    return run

@@ -56,11 +56,10 @@ def test_the_live_stream_holds_what_the_layout_shows(live_run):
     assert "/viewport" in paths  # the blueprint travels with the stream
 
 
-def test_an_evaluation_recording_holds_every_goal(live_run, tmp_path):
+def test_an_evaluation_recording_holds_every_goal(live_run, tmp_path, cli):
     run, _ = live_run
     rrd = str(tmp_path / "eval.rrd")
-    r = subprocess.run([sys.executable, "-m", "selfnav", "eval", run, "--rerun", rrd, "--json"], capture_output=True,
-                       text=True, timeout=300)
+    r = cli("eval", run, "--rerun", rrd, "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     n = json.loads(r.stdout)["n_goals"]
     _verify(rrd)
@@ -70,11 +69,10 @@ def test_an_evaluation_recording_holds_every_goal(live_run, tmp_path):
     assert {p for p in paths if p.startswith("/eval/goal/")} == {f"/eval/goal/{k:03d}/path" for k in range(n)}
 
 
-def test_a_recording_of_a_run_and_its_layout_file_verify(live_run, tmp_path):
+def test_a_recording_of_a_run_and_its_layout_file_verify(live_run, tmp_path, cli):
     run, _ = live_run
     rrd = str(tmp_path / "run.rrd")
-    r = subprocess.run([sys.executable, "-m", "selfnav", "dashboard", run, "--out", rrd, "--steps", "20"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("dashboard", run, "--out", rrd, "--steps", "20")
     assert r.returncode == 0, r.stderr[-2000:]
     assert json.loads(r.stdout.splitlines()[-1])["blueprint"] == str(tmp_path / "run.rbl")
     for f in (rrd, str(tmp_path / "run.rbl")):

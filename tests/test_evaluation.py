@@ -230,16 +230,13 @@ def test_metrics_take_plain_lists_and_edge_cases_by_hand():
     assert seeded_standard_error([[], []]) is None
 
 
-def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights(tmp_path, capsys):
+def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights(tmp_path, cli):
     import json
     import os
-    import sys
-    from types import SimpleNamespace
 
     import torch
 
     from selfnav.agent.config import preset
-    from selfnav.cli import main
     from selfnav.evaluation.agents import PolicyAgent
     from selfnav.evaluation.run_eval import eval_run
     from selfnav.runtime.runs import run_debug
@@ -250,17 +247,7 @@ def test_eval_of_a_checkpoint_or_greedy_writes_its_own_file_and_uses_its_weights
     assert os.path.exists(snap)
 
     def selfnav(*args):
-        """`selfnav eval RUN ARGS` in this process (a subprocess per call took seconds of imports each)."""
-        capsys.readouterr()
-        threads = torch.get_num_threads()
-        try:
-            rc = main(["eval", run, *args])
-        except SystemExit as e:  # as the interpreter exits: a message is printed to stderr, status 1
-            rc = e.code if e.code is None or isinstance(e.code, int) else print(e.code, file=sys.stderr) or 1
-        finally:
-            torch.set_num_threads(threads)  # eval sets --threads for the process
-        out, err = capsys.readouterr()
-        return SimpleNamespace(returncode=rc or 0, stdout=out, stderr=err)
+        return cli("eval", run, *args)
 
     r = selfnav("--checkpoint", snap, "--json")
     assert r.returncode == 0, r.stderr

@@ -105,11 +105,10 @@ def test_rerun_loads_a_recorded_episode(recorded, tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
 
 
-def test_eval_record_writes_every_navigation_episode(recorded, tmp_path):
+def test_eval_record_writes_every_navigation_episode(recorded, tmp_path, cli):
     run, _, _ = recorded
     out = tmp_path / "eval"
-    r = subprocess.run([sys.executable, "-m", "selfnav", "eval", run, "--record", str(out), "--json"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("eval", run, "--record", out, "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     res = json.loads(r.stdout)
     files = sorted(os.listdir(out))
