@@ -3,7 +3,6 @@ neither steer the actors nor feed the learner, in the peer and in the router top
 
 import shutil
 import subprocess
-import sys
 import threading
 
 import numpy as np
@@ -125,7 +124,7 @@ def test_a_stranger_cannot_steer_or_feed_a_run_in_the_router_topology(tmp_path):
         router.close()
 
 
-def test_wrong_or_missing_credentials_are_named(tmp_path):
+def test_wrong_or_missing_credentials_are_named(tmp_path, cli):
     auth = write_auth_file(str(tmp_path / "auth.txt"))
     other = write_auth_file(str(tmp_path / "other.txt"))
     ep = free_endpoint()
@@ -137,8 +136,7 @@ def test_wrong_or_missing_credentials_are_named(tmp_path):
             ZenohTransport(ZenohSettings(connect=[ep], open_timeout_s=1))
     finally:
         learner.close()
-    r = subprocess.run([sys.executable, "-m", "selfnav", "actor", "--preset", "tiny", "--connect", ep, "--auth",
-                        str(tmp_path / "missing.txt")], capture_output=True, text=True, timeout=120)
+    r = cli("actor", "--preset", "tiny", "--connect", ep, "--auth", tmp_path / "missing.txt")
     assert r.returncode == 2 and "missing.txt' does not exist" in r.stderr
 
 

@@ -246,7 +246,7 @@ def test_rerun_recording_of_a_run_verifies(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
-def test_mcap_records_the_wire_and_replays(tmp_path):
+def test_mcap_records_the_wire_and_replays(tmp_path, cli):
     from selfnav.dashboards.mcap_record import replay_into, summarize
 
     cfg = preset("tiny")
@@ -263,7 +263,7 @@ def test_mcap_records_the_wire_and_replays(tmp_path):
     assert core.counters["env_steps"] >= fresh.counters["env_steps"] > 0
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(open(path, "rb").read()[:200])
-    proc = subprocess.run([sys.executable, "-m", "selfnav", "replay", str(bad)], capture_output=True, text=True)
+    proc = cli("replay", bad)
     assert proc.returncode == 2 and f"selfnav replay: {bad}: unreadable after 0 messages" in proc.stderr
 
 
@@ -342,10 +342,9 @@ def test_live_rerun_logging_in_debug_mode(tmp_path):
     assert os.path.getsize(rrd) > 10_000  # the map, paths, views and curves are in it
 
 
-def test_a_new_run_never_overwrites_an_old_one(tmp_path):
+def test_a_new_run_never_overwrites_an_old_one(tmp_path, cli):
     (tmp_path / "metrics.jsonl").write_text('{"stage": "rnet"}\n')
-    proc = subprocess.run([sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--out", str(tmp_path),
-                           "--mode", "debug"], capture_output=True, text=True, timeout=120)
+    proc = cli("train", "--preset", "tiny", "--out", tmp_path, "--mode", "debug")
     assert proc.returncode != 0 and "already holds a run" in proc.stderr
     assert (tmp_path / "metrics.jsonl").read_text() == '{"stage": "rnet"}\n'
 
