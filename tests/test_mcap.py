@@ -33,7 +33,7 @@ def test_recorded_walks_train_r_offline_as_the_live_stream_does(recorded, cli):
     walks, report = walks_from_recordings([wire])
     assert report == {"files": 1, "walks": int(live.group(2)), "frames": int(live.group(1)), "incomplete_walks": 0}
     r = cli("rnet", "train", "--preset", "tiny", "--house", "1", "--out", str(out / "offline"), "--from-mcap",
-                wire)
+            wire)
     assert r.returncode == 0, r.stderr[-2000:]
     res = json.loads(r.stdout.splitlines()[-1])
     assert res["frames"] == int(live.group(1)) and res["from_mcap"]["problems"] == []
@@ -56,7 +56,7 @@ def test_a_truncated_recording_is_named_and_its_readable_part_used(recorded, tmp
     assert r.returncode == 2 and f"selfnav replay: {cut}: unreadable after" in r.stderr
     assert json.loads(r.stdout)["messages"] > 0
     r = cli("rnet", "train", "--preset", "tiny", "--house", "1", "--out", str(tmp_path / "r"), "--from-mcap",
-                str(cut), "--set", "rnet.epochs=1")
+            str(cut), "--set", "rnet.epochs=1")
     assert r.returncode == 0 and f"{cut}: unreadable after" in r.stderr and "training on what came before" in r.stderr
 
 
@@ -72,7 +72,7 @@ def test_a_corrupt_or_empty_recording_gives_a_clear_error(recorded, tmp_path, cl
     stub = tmp_path / "stub.mcap"
     stub.write_bytes(data[:30])
     r = cli("rnet", "train", "--preset", "tiny", "--house", "1", "--out", str(tmp_path / "r"), "--from-mcap",
-                str(stub))
+            str(stub))
     assert r.returncode != 0 and f"no complete random walk in {stub}" in r.stderr
     r = cli("rnet", "train", "--preset", "tiny", "--out", str(tmp_path / "r"), "--from-mcap", str(tmp_path / "x"))
     assert r.returncode != 0 and f"--from-mcap {tmp_path / 'x'}: no such file" in r.stderr

@@ -24,7 +24,7 @@ def test_rnet_train_resume_and_eval_with_the_grouped_sampler(tmp_path, cli):
 
 def test_rnet_train_names_a_bad_sampler(tmp_path, cli):
     r = cli("rnet", "train", "--preset", "tiny", "--house", "3", "--out", str(tmp_path / "r"),
-                "--set", "rnet.sampler=triplets")
+            "--set", "rnet.sampler=triplets")
     assert r.returncode != 0 and "rnet.sampler" in r.stderr
 
 
