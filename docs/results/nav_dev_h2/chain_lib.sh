@@ -1,7 +1,8 @@
 # Shared by the chain scripts from session 13 on: session 12's base and eval set on development house 2; nav trains a
 # navigation stage from that base under the paper's protocol and evaluates it; one trains session 14's diagnostic
 # setting (the supervised baseline, no exploration phase, respawn, one actor and one learner thread), with SUP;
-# entrance and judge run entrance_trials.py (from session 45 on); clone trains gcbc.py on session 46's walks.
+# entrance and judge run entrance_trials.py (from session 45 on); clone trains gcbc.py on session 46's walks;
+# evaluate and ours_ff (session 47) run `selfnav eval`'s protocol and Ours' navigation stage with the ff navigator.
 cd /work/main
 mkdir -p runs  # a fresh checkout has none
 source .venv/bin/activate
@@ -35,4 +36,15 @@ judge() {  # name, goal range, trials per goal: its own goal views and wrong one
 clone() {  # name, gcbc.py train flags...: clones session 46's walks into runs/h2_<name>, its gcbc.json into $D
   [ -f runs/h2_$1/checkpoints/final.pt ] || python docs/results/nav_dev_h2/gcbc.py train runs/arms_base_h2 --walks runs/gcbc_walks_h2_s0.npz --walks runs/gcbc_walks_h2_s1.npz --out runs/h2_$1 --steps 3000 "${@:2}" $SUP > runs/h2_$1.log 2>&1
   cp runs/h2_$1/gcbc.json $D/$1.json || { echo "$(date +%T) $1 FAILED"; return 1; }; echo "$(date +%T) $1 done"
+}
+evaluate() {  # run folder, eval flags...: `selfnav eval` on $ES (its protocol), its JSON into $D/<run>[_wrong].json
+  selfnav eval runs/$1 --eval-set $ES --threads 1 --json "${@:2}" > $D/$1$([ -n "$2" ] && echo _wrong).json 2> runs/$1.eval$2.log
+}
+ours_ff() {  # name, init checkpoint, overrides...: Ours' navigation stage with the ff navigator, one actor and one
+  # learner thread, into runs/h2_<name> unless it is finished; then evaluate (session 47)
+  [ -f runs/h2_$1/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$1 --init-from $2 \
+    --init-stage navigate --actors 1 --threads 1 --no-progress --set stages.navigate_policy=ff "${@:3}" \
+    > runs/h2_$1.log 2>&1
+  evaluate h2_$1
+  echo "$(date +%T) $1 done"
 }

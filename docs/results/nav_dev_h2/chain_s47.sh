@@ -5,7 +5,7 @@
 # navigator, from the cloning (stages.nav_init=checkpoint) and from the base's CNN (the default nav_init), side by
 # side, one actor and one learner thread each, each then evaluated the same way. Run with PYTHONPATH at a frozen
 # worktree.
-source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"
+source "${CHAIN_LIB:-$(dirname "$0")/chain_lib.sh}"  # evaluate(), ours_ff()
 ES=runs/h2_s44_evalset.npz
 D=docs/results/nav_dev_h2/s47
 mkdir -p $D
@@ -18,19 +18,9 @@ json.dump(c, open(sys.argv[1], "w"), indent=1)
 PY
   }
 }
-evaluate() {  # run folder, eval flags...: selfnav eval on $ES, its JSON into $D/<name>[_wrong].json
-  selfnav eval runs/$1 --eval-set $ES --threads 1 --json "${@:2}" > $D/$1$([ -n "$2" ] && echo _wrong).json 2> runs/$1.eval$2.log
-}
 protocol gcbcle20
 evaluate h2_gcbcle20_proto & evaluate h2_gcbcle20_proto --wrong-goals & wait
 echo "$(date +%T) cloning evaluated"
-ours() {  # name, init checkpoint, overrides...: Ours' navigation stage with the ff navigator, then its evaluation
-  [ -f runs/h2_$1/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$1 --init-from $2 \
-    --init-stage navigate --actors 1 --threads 1 --no-progress --set stages.navigate_policy=ff "${@:3}" \
-    > runs/h2_$1.log 2>&1
-  evaluate h2_$1
-  echo "$(date +%T) $1 done"
-}
-ours s47cl runs/h2_gcbcle20/checkpoints/final.pt --set stages.nav_init=checkpoint & \
-  ours s47ff runs/arms_base_h2/checkpoints/final.pt & wait
+ours_ff s47cl runs/h2_gcbcle20/checkpoints/final.pt --set stages.nav_init=checkpoint & \
+  ours_ff s47ff runs/arms_base_h2/checkpoints/final.pt & wait
 echo "$(date +%T) chain finished"
