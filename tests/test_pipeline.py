@@ -383,7 +383,8 @@ def test_two_actors_over_zenoh_stopped_by_sigterm_then_sigkilled_resume_to_the_e
     args = [sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out", out, "--run", run,
             "--actors", "2", "--no-progress", "--set", "stages.explore_updates=8", "--set", "runtime.checkpoint_every=1"]
     explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # each launch in a session of its own, so that the cleanup below can kill its whole group whichever one failed
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         assert wait_until(lambda: os.path.exists(os.path.join(out, "metrics.jsonl")) and len(explored()) >= 2, 240)
         _assert_stops(proc, signal.SIGTERM, run, log)
