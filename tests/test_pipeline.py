@@ -22,6 +22,18 @@ def _rows(out):
         return [json.loads(line) for line in f]
 
 
+def _explored(out):
+    """The exploration updates in the run's metrics rows so far (none before its first row)."""
+    if not os.path.exists(os.path.join(out, "metrics.jsonl")):
+        return []
+    return [r["update"] for r in _rows(out) if r["stage"] == "explore"]
+
+
+def _temporary_files(out):
+    """What interrupted atomic writes left in the run folder and its checkpoints."""
+    return [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
+
+
 def test_debug_mode_runs_all_three_stages(tmp_path):
     cfg = preset("tiny")
     cfg.rnet.sampler, cfg.rnet.batch = "groups", 32  # the cpu presets' stage-1 sampler (the Zenoh tests use pairs)
@@ -193,7 +205,6 @@ def test_router_topology_as_in_compose(tmp_path):
                                             stderr=subprocess.DEVNULL)
     lcmd = py + ["learner", *common, "--out", out, "--listen", "none", "--connect", ep, "--no-progress", "--resume",
                  "--set", "stages.explore_updates=8", "--set", "runtime.checkpoint_every=1"]
-    explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
     router = start_router()
     actor = learner = None
     log = os.path.join(out, "log.txt")
@@ -208,8 +219,8 @@ def test_router_topology_as_in_compose(tmp_path):
         assert wait_until(lambda: " left" in text(), 30)  # the learner saw the actor go
         router = start_router()
         assert wait_until(lambda: text().count(" joined") >= 2, 60)  # the actor came back through the new router
-        at = len(explored())
-        assert wait_until(lambda: len(explored()) > at, 120)
+        at = len(_explored(out))
+        assert wait_until(lambda: len(_explored(out)) > at, 120)
         learner.send_signal(signal.SIGKILL)
         learner.wait(timeout=30)
         ck = torch.load(os.path.join(out, "checkpoints", "latest.pt"), weights_only=True)
@@ -228,8 +239,8 @@ def test_router_topology_as_in_compose(tmp_path):
             if p is not None and p.poll() is None:
                 p.terminate()
                 p.wait(timeout=20)
-    assert explored() == list(range(1, 9))  # no update counted twice
-    assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
+    assert _explored(out) == list(range(1, 9))  # no update counted twice
+    assert not _temporary_files(out)
 
 
 def test_rerun_recording_of_a_run_verifies(tmp_path):
@@ -382,17 +393,16 @@ def test_two_actors_over_zenoh_stopped_by_sigterm_then_sigkilled_resume_to_the_e
     run = f"sigkill{os.getpid()}"
     args = [sys.executable, "-m", "selfnav", "train", "--preset", "tiny", "--house", "1", "--out", out, "--run", run,
             "--actors", "2", "--no-progress", "--set", "stages.explore_updates=8", "--set", "runtime.checkpoint_every=1"]
-    explored = lambda: [r["update"] for r in _rows(out) if r["stage"] == "explore"]  # noqa: E731
     # each launch in a session of its own, so that the cleanup below can kill its whole group whichever one failed
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
-        assert wait_until(lambda: os.path.exists(os.path.join(out, "metrics.jsonl")) and len(explored()) >= 2, 240)
+        assert wait_until(lambda: len(_explored(out)) >= 2, 240)
         _assert_stops(proc, signal.SIGTERM, run, log)
         assert "SIGTERM: stopping learner and actors" in open(log).read()
-        stopped_at = len(explored())
+        stopped_at = len(_explored(out))
         proc = subprocess.Popen(args + ["--resume"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                 start_new_session=True)
-        assert wait_until(lambda: len(explored()) > stopped_at, 240)
+        assert wait_until(lambda: len(_explored(out)) > stopped_at, 240)
         # a row the checkpoint does not cover, and a torn checkpoint write, as a kill at the wrong moment leaves
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(timeout=30)
@@ -417,11 +427,11 @@ def test_two_actors_over_zenoh_stopped_by_sigterm_then_sigkilled_resume_to_the_e
     for stage in ("explore", "navigate"):
         ups = [r["update"] for r in rows if r["stage"] == stage]
         assert ups == sorted(set(ups)) and ups[0] == 1  # strictly increasing: no update counted twice
-    assert [r["update"] for r in rows if r["stage"] == "explore"] == list(range(1, 9))
+    assert _explored(out) == list(range(1, 9))
     assert rows[-1]["stage"] == "navigate"
     orphaned = [json.loads(line) for line in open(os.path.join(out, "metrics.orphaned.jsonl"))]
     assert len(orphaned) == len(rows_before) + 1 - ck["metrics_rows"] >= 1  # moved aside, not lost
-    assert not [n for d in (out, os.path.join(out, "checkpoints")) for n in os.listdir(d) if n.startswith(".tmp-")]
+    assert not _temporary_files(out)
     for name in os.listdir(os.path.join(out, "checkpoints")):
         torch.load(os.path.join(out, "checkpoints", name), weights_only=True)  # no pickled code needed
 
