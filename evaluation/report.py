@@ -4,6 +4,7 @@ coverage curves over training, the continuous-versus-discrete ablation, as repor
 from __future__ import annotations
 
 import glob
+import hashlib
 import json
 import os
 
@@ -357,8 +358,40 @@ def _smooth(xs: list[float], n: int = 5) -> list[float]:
     return list((c[i] - c[np.maximum(0, i - n)]) / np.minimum(i, n))
 
 
+PLOT_INPUTS = ("per_goal", "coverage_curves", "curve_env_steps", "nav_curves", "curve_goals", "ablation")
+PLOTS_DRAWN = "plots.json"  # the digest of what the figures in `out` were drawn from, and their names
+
+
+def _plot_digest(r: dict) -> str:
+    """What the figures depend on: the report's plotted fields and the code that draws them (this file)."""
+    with open(__file__, "rb") as f:
+        code = f.read()
+    data = json.dumps({k: r.get(k) for k in PLOT_INPUTS}, sort_keys=True, default=str).encode()
+    return hashlib.sha256(code + b"\0" + data).hexdigest()
+
+
+def _drawn_before(out: str, digest: str) -> list[str] | None:
+    """The figures' names if `out` holds every one of them drawn from the same inputs, else None. A missing,
+    unreadable or malformed record only means they are drawn again: it holds nothing the report cannot remake."""
+    try:
+        with open(os.path.join(out, PLOTS_DRAWN)) as f:
+            rec = json.load(f)
+        files = rec["files"]
+        same = rec["digest"] == digest and all(isinstance(n, str) for n in files)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return list(files) if same and all(os.path.isfile(os.path.join(out, n)) for n in files) else None
+
+
 def _plots(out: str, r: dict) -> list[str]:
-    """Draw the report's figures into `out`; the names of the files written."""
+    """Draw the report's figures into `out`; the names of the files written. Figures already there, drawn from the
+    same inputs by the same code, are kept as they are (a report remade with nothing new redraws nothing)."""
+    digest = _plot_digest(r)
+    kept = _drawn_before(out, digest)
+    if kept is not None:
+        return kept
+    if os.path.exists(os.path.join(out, PLOTS_DRAWN)):
+        os.remove(os.path.join(out, PLOTS_DRAWN))  # a redraw cut short leaves no record vouching for its files
     import matplotlib
 
     matplotlib.use("Agg")
@@ -373,6 +406,7 @@ def _plots(out: str, r: dict) -> list[str]:
         fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
         files.append(name)
+    atomic_write_text(os.path.join(out, PLOTS_DRAWN), json.dumps({"digest": digest, "files": files}))
     return files
 
 

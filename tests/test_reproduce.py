@@ -343,6 +343,44 @@ def test_the_per_seed_table_shows_a_house_that_has_one_seed_so_far(tmp_path):
     assert "| Ours-dense | 10.0 / 20.0 / 30.0 | 25.0 |" in table and "—" not in table
 
 
+def test_a_report_remade_from_the_same_results_keeps_its_figures_and_redraws_them_when_anything_plotted_changes(
+        tmp_path):
+    from selfnav.agent.config import preset
+    from selfnav.evaluation.report import EXPLORE_ROWS, NAV_ROWS, PLOTS_DRAWN, write_report
+
+    def results(walked_m):
+        goals = [{"goal": i, "success": i < 2, "shortest_m": 2.0 + i, "walked_m": walked_m} for i in range(4)]
+        res = {"spl": 0.2, "success": 0.5, "coverage_m2": 20.0, "coverage_m2_episodes": [19.0, 21.0], "goals": goals}
+        return {"1": {m: dict(res) for m in set(NAV_ROWS) | set(EXPLORE_ROWS)}}
+
+    out, cfg = str(tmp_path), preset("tiny")
+    write_report(out, cfg, results(3.0))
+    pngs = sorted(p for p in os.listdir(out) if p.endswith(".png"))
+    assert pngs and sorted(json.load(open(tmp_path / PLOTS_DRAWN))["files"]) == pngs
+    stamp = {p: os.stat(tmp_path / p).st_mtime_ns for p in pngs}
+
+    def redrawn():
+        return sorted(p for p in pngs if os.stat(tmp_path / p).st_mtime_ns != stamp[p])
+
+    def touch_all():
+        for p in pngs:
+            os.utime(tmp_path / p, ns=(1, 1))
+            stamp[p] = 1
+
+    write_report(out, cfg, results(3.0), timings={"1": {"evaluate": 5.0}})  # nothing plotted changed
+    assert redrawn() == [] and all(f"![{p}]({p})" in (tmp_path / "report.md").read_text() for p in pngs)
+    write_report(out, cfg, results(4.0))  # a goal's walked distance: the distance plot's SPL moves
+    assert redrawn() == pngs  # every figure, from one record of what they were drawn from
+    touch_all()
+    os.remove(tmp_path / "coverage_curves.png")
+    write_report(out, cfg, results(4.0))  # one figure gone: drawn again
+    assert os.path.getsize(tmp_path / "coverage_curves.png") > 1000
+    touch_all()
+    (tmp_path / PLOTS_DRAWN).write_text('{"digest": ')  # a record cut short: redrawn, not an error
+    write_report(out, cfg, results(4.0))
+    assert redrawn() == pngs and json.load(open(tmp_path / PLOTS_DRAWN))["files"]
+
+
 def test_training_a_method_afresh_does_not_count_a_removed_attempt_and_a_resumed_one_does(tmp_path, monkeypatch):
     from selfnav.agent.config import preset
     from selfnav.evaluation.timing import PartTimer
