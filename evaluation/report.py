@@ -11,6 +11,7 @@ import os
 import numpy as np
 
 from selfnav.agent.config import Config
+from selfnav.evaluation import metrics
 from selfnav.evaluation.metrics import breakdown, goal_columns, margin_se, seeded_standard_error, spl_terms
 from selfnav.evaluation.targets import scale_targets, targets_markdown
 from selfnav.storage.atomic import atomic_write_text
@@ -363,11 +364,14 @@ PLOTS_DRAWN = "plots.json"  # the digest of what the figures in `out` were drawn
 
 
 def _plot_digest(r: dict) -> str:
-    """What the figures depend on: the report's plotted fields and the code that draws them (this file)."""
-    with open(__file__, "rb") as f:
-        code = f.read()
-    data = json.dumps({k: r.get(k) for k in PLOT_INPUTS}, sort_keys=True, default=str).encode()
-    return hashlib.sha256(code + b"\0" + data).hexdigest()
+    """What the figures depend on: the report's plotted fields and the code that draws them (this file, and the
+    metrics module whose distance breakdown the first figure plots)."""
+    h = hashlib.sha256()
+    for path in (__file__, metrics.__file__):
+        with open(path, "rb") as f:
+            h.update(f.read() + b"\0")
+    h.update(json.dumps({k: r.get(k) for k in PLOT_INPUTS}, sort_keys=True, default=str).encode())
+    return h.hexdigest()
 
 
 def _drawn_before(out: str, digest: str) -> list[str] | None:
@@ -377,7 +381,7 @@ def _drawn_before(out: str, digest: str) -> list[str] | None:
         with open(os.path.join(out, PLOTS_DRAWN)) as f:
             rec = json.load(f)
         files = rec["files"]
-        same = rec["digest"] == digest and all(isinstance(n, str) for n in files)
+        same = rec["digest"] == digest and isinstance(files, list) and all(isinstance(n, str) for n in files)
     except (OSError, ValueError, KeyError, TypeError):
         return None
     return list(files) if same and all(os.path.isfile(os.path.join(out, n)) for n in files) else None
