@@ -15,9 +15,7 @@ import sys
 
 import numpy as np
 
-
-def goal_spl(g: dict) -> float:
-    return float(g["success"]) * g["shortest_m"] / max(g["shortest_m"], g["walked_m"], 1e-9)
+from table import goal_spl  # this folder's table.py: one goal's SPL term
 
 
 def main(run: str) -> int:
