@@ -381,7 +381,8 @@ def _drawn_before(out: str, digest: str) -> list[str] | None:
         with open(os.path.join(out, PLOTS_DRAWN)) as f:
             rec = json.load(f)
         files = rec["files"]
-        same = rec["digest"] == digest and isinstance(files, list) and all(isinstance(n, str) for n in files)
+        same = rec["digest"] == digest and isinstance(files, list) and \
+            all(isinstance(n, str) and n == os.path.basename(n) for n in files)  # names in `out`, no paths
     except (OSError, ValueError, KeyError, TypeError):
         return None
     return list(files) if same and all(os.path.isfile(os.path.join(out, n)) for n in files) else None

@@ -384,6 +384,12 @@ def test_a_report_remade_from_the_same_results_keeps_its_figures_and_redraws_the
     (tmp_path / PLOTS_DRAWN).write_text(json.dumps({"digest": rec["digest"], "files": {p: 1 for p in pngs}}))
     write_report(out, cfg, results(4.0))  # the right digest, but its names not a list: malformed, so redrawn
     assert redrawn() == pngs and isinstance(json.load(open(tmp_path / PLOTS_DRAWN))["files"], list)
+    touch_all()
+    rec = json.load(open(tmp_path / PLOTS_DRAWN))
+    paths = [str(tmp_path / p) for p in pngs]
+    (tmp_path / PLOTS_DRAWN).write_text(json.dumps({"digest": rec["digest"], "files": paths}))
+    write_report(out, cfg, results(4.0))  # names that are paths, even to the right files: malformed, so redrawn
+    assert redrawn() == pngs and "](/" not in (tmp_path / "report.md").read_text()
 
 
 def test_training_a_method_afresh_does_not_count_a_removed_attempt_and_a_resumed_one_does(tmp_path, monkeypatch):

@@ -35,11 +35,12 @@ def main(argv=None) -> int:
         kind = arm.split("_")[0]
         c = [r["prior"] for r in rs]
         steps = sum(x["steps"] for x in c) or 1
-        ban = f"{100 * sum(x['reversal_banned'] for x in c) / steps:.1f} / {100 * sum(x['blocked_banned'] for x in c) / steps:.1f}"
+        ban = " / ".join(f"{100 * sum(x[k] for x in c) / steps:.1f}" for k in ("reversal_banned", "blocked_banned"))
         diff = ""
         if arm != kind:
             ref = {key(r): r for r in by.get(kind, [])}
-            d = [goal_spl(g) - goal_spl(h) for r in rs if key(r) in ref for g, h in zip(r["goals"], ref[key(r)]["goals"])]
+            d = [goal_spl(g) - goal_spl(h) for r in rs if key(r) in ref
+                 for g, h in zip(r["goals"], ref[key(r)]["goals"])]
             if d:
                 diff = f"{100 * np.mean(d):+.1f} ± {100 * np.std(d, ddof=1) / np.sqrt(len(d)):.1f} ({len(d)} goals)"
         spl = [100 * r["spl"] for r in rs]
