@@ -97,6 +97,14 @@ def with_prior(agent, prior: Prior, policy_agent: bool):
     return agent
 
 
+def parse_arm(arm: str) -> tuple[str, Prior]:
+    """AGENT[_FLAGS] -> the agent's kind and a fresh Prior of the flags; a ValueError naming what is wrong."""
+    kind, _, flags = arm.partition("_")
+    if kind not in ("random", "ours", "blind"):
+        raise ValueError(f"arm {arm!r}: the agent must be random, ours or blind")
+    return kind, Prior(flags)
+
+
 def one(run: str, evalset: str, arm: str, seed: int) -> dict:
     import torch
 
@@ -104,10 +112,7 @@ def one(run: str, evalset: str, arm: str, seed: int) -> dict:
     from selfnav.evaluation.agents import PolicyAgent, RandomAgent, run_house
     from selfnav.evaluation.run_eval import agent_cfg, evaluate
 
-    kind, _, flags = arm.partition("_")
-    if kind not in ("random", "ours", "blind"):
-        raise ValueError(f"arm {arm!r}: the agent must be random, ours or blind")
-    prior = Prior(flags)
+    kind, prior = parse_arm(arm)
     agent = RandomAgent(seed) if kind == "random" else PolicyAgent.from_run(run, seed=seed, goal_blind=kind == "blind")
     agent = with_prior(agent, prior, kind != "random")
     t0 = time.time()
@@ -127,10 +132,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="append each result as a JSON line to this file")
     a = ap.parse_args(argv)
     for arm in a.arms:  # refuse a bad arm before any evaluation starts
-        kind, _, flags = arm.partition("_")
-        if kind not in ("random", "ours", "blind"):
-            ap.error(f"arm {arm!r}: the agent must be random, ours or blind")
-        Prior(flags)
+        try:
+            parse_arm(arm)
+        except ValueError as e:
+            ap.error(str(e))
     jobs = [(arm, int(s)) for s in a.seeds.split(",") for arm in a.arms]
     ctx = multiprocessing.get_context("spawn")
     with cf.ProcessPoolExecutor(max_workers=a.workers, mp_context=ctx) as pool:
