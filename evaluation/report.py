@@ -391,12 +391,12 @@ def _drawn_before(out: str, digest: str) -> list[str] | None:
 def _plots(out: str, r: dict) -> list[str]:
     """Draw the report's figures into `out`; the names of the files written. Figures already there, drawn from the
     same inputs by the same code, are kept as they are (a report remade with nothing new redraws nothing)."""
-    digest = _plot_digest(r)
+    digest, record = _plot_digest(r), os.path.join(out, PLOTS_DRAWN)
     kept = _drawn_before(out, digest)
     if kept is not None:
         return kept
-    if os.path.exists(os.path.join(out, PLOTS_DRAWN)):
-        os.remove(os.path.join(out, PLOTS_DRAWN))  # a redraw cut short leaves no record vouching for its files
+    if os.path.exists(record):
+        os.remove(record)  # a redraw cut short leaves no record vouching for its files
     import matplotlib
 
     matplotlib.use("Agg")
@@ -411,7 +411,7 @@ def _plots(out: str, r: dict) -> list[str]:
         fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
         files.append(name)
-    atomic_write_text(os.path.join(out, PLOTS_DRAWN), json.dumps({"digest": digest, "files": files}))
+    atomic_write_text(record, json.dumps({"digest": digest, "files": files}))
     return files
 
 
