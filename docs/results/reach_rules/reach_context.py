@@ -5,11 +5,12 @@ just before and after it (its temporal neighbours, offsets -2..2: self-supervise
 true geodesic distance to where the goal view was taken. A goal is kept until 4 steps after the agent truly comes
 within 1 m, or the phase ends, so that every rule can be scored on one set of trajectories.
 
-    python docs/results/reach_rules/reach_context.py RUN OUT.json [--episodes N]
+    python docs/results/reach_rules/reach_context.py RUN OUT.json [--episodes N] [--segments SEGS.npz]
 """
 import argparse
 import copy
 import json
+import os
 import sys
 
 import numpy as np
@@ -25,6 +26,8 @@ def rule_fires(P, rule):
     """P: [T, len(OFFSETS)] probabilities. Returns a boolean [T]."""
     c = OFFSETS.index(0)
     kind, thr, k = rule
+    if kind == "peak":  # armed once R > thr; fires the first step R falls k below its highest value since then
+        return peak_fires(P[:, c], thr, k)
     if kind == "center":
         above = P[:, c] > thr
     elif kind == "mean":
@@ -41,9 +44,27 @@ def rule_fires(P, rule):
     return above
 
 
-RULES = [("center", 0.5, 1), ("center", 0.7, 1), ("center", 0.9, 1), ("center", 0.5, 2),
+def peak_fires(p, thr, drop):
+    """p: [T] R against the goal. True at the first step (and only there) where p has fallen more than `drop` below
+    its highest value since it first rose above thr: the agent has passed R's peak (session 49)."""
+    out = np.zeros(len(p), bool)
+    top = None
+    for t, v in enumerate(p):
+        if top is None:
+            top = v if v > thr else None
+        elif v < top - drop:
+            out[t] = True
+            break
+        else:
+            top = max(top, v)
+    return out
+
+
+RULES = [("center", 0.5, 1), ("center", 0.7, 1), ("center", 0.8, 1), ("center", 0.9, 1), ("center", 0.95, 1),
+         ("center", 0.5, 2),
          ("mean", 0.5, 1), ("mean", 0.7, 1), ("mean", 0.5, 2), ("min3", 0.5, 1), ("min3", 0.7, 1),
-         ("count", 0.5, 4), ("count", 0.5, 5), ("count", 0.7, 4)]
+         ("count", 0.5, 4), ("count", 0.5, 5), ("count", 0.7, 4),
+         ("peak", 0.5, 0.1), ("peak", 0.5, 0.2), ("peak", 0.5, 0.3), ("peak", 0.7, 0.1), ("peak", 0.7, 0.2)]
 
 
 def score(segs, rule):
@@ -59,11 +80,16 @@ def score(segs, rule):
             near_segs += 1
             near_fired += int((f & near).any())
     fd = np.array(first_d)
-    name = {"center": "R(x, x*)", "mean": "mean of 5", "min3": "min of 3", "count": f"{rule[2]} of 5"}[rule[0]]
-    return {"rule": f"{name} > {rule[1]}" + (f", {rule[2]} steps running" if rule[0] != "count" and rule[2] > 1
-                                             else ""),
+    name = {"center": "R(x, x*)", "mean": "mean of 5", "min3": "min of 3", "count": f"{rule[2]} of 5",
+            "peak": "R(x, x*)"}[rule[0]]
+    if rule[0] == "peak":
+        label = f"{name} > {rule[1]}, then falls {rule[2]} below its peak"
+    else:
+        label = f"{name} > {rule[1]}" + (f", {rule[2]} steps running" if rule[0] != "count" and rule[2] > 1 else "")
+    return {"rule": label,
             "segments": len(segs), "fired_segments": int(len(fd)),
             "first_fire_within_1m": float((fd <= 1.0).mean()) if len(fd) else None,
+            "first_fire_within_2m": float((fd <= 2.0).mean()) if len(fd) else None,
             "first_fire_median_m": float(np.median(fd)) if len(fd) else None,
             "fires_per_far_step": float(far_fire / max(far_steps, 1)),
             "fires_per_near_step": float(near_fire / max(near_steps, 1)),
@@ -125,16 +151,28 @@ def main(argv=None):
     ap.add_argument("run")
     ap.add_argument("out")
     ap.add_argument("--episodes", type=int, default=30)
+    ap.add_argument("--segments", help="an .npz of the recorded goals: written after collecting, or read instead of "
+                                       "collecting when it exists (to score other rules on the same trajectories)")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
-    segs = collect(a.run, a.episodes)
+    if a.segments and os.path.exists(a.segments):
+        z = np.load(a.segments)
+        cut = np.cumsum(z["lengths"])[:-1]
+        segs = list(zip(np.split(z["P"], cut), np.split(z["D"], cut)))
+    else:
+        segs = collect(a.run, a.episodes)
+        if a.segments:
+            np.savez_compressed(a.segments, P=np.concatenate([P for P, _ in segs]),
+                                D=np.concatenate([d for _, d in segs]), lengths=[len(d) for _, d in segs])
     out = {"run": a.run, "episodes": a.episodes, "offsets": OFFSETS, "rules": [score(segs, r) for r in RULES]}
     with open(a.out, "w") as f:
         json.dump(out, f, indent=1)
     print(f"{len(segs)} goals, {sum(len(d) for _, d in segs)} navigation steps")
-    print(f"{'rule':<34} {'fired':>5} {'1st<=1m':>7} {'1st med':>7} {'far/st':>6} {'near/st':>7} {'near seg':>8}")
+    print(f"{'rule':<48} {'fired':>5} {'1st<=1m':>7} {'1st<=2m':>7} {'1st med':>7} {'far/st':>6} {'near/st':>7} "
+          f"{'near seg':>8}")
     for r in out["rules"]:
-        print(f"{r['rule']:<34} {r['fired_segments']:>5} {r['first_fire_within_1m'] or 0:>7.2f} "
+        print(f"{r['rule']:<48} {r['fired_segments']:>5} {r['first_fire_within_1m'] or 0:>7.2f} "
+              f"{r['first_fire_within_2m'] or 0:>7.2f} "
               f"{r['first_fire_median_m'] or 0:>7.2f} {r['fires_per_far_step']:>6.3f} {r['fires_per_near_step']:>7.3f} "
               f"{r['near_segments_fired']:>8.2f}")
 

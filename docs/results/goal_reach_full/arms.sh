@@ -1,0 +1,15 @@
+# Shared by session 49's chains (sourced after nav_dev_h2/chain_lib.sh, which sets BASE and ES): arm trains Ours'
+# navigation stage from the base (two actors) and evaluates it by `selfnav eval`'s protocol with its own and with
+# wrong goal views, the two evaluations side by side on one thread each, their JSON into s49/.
+D=docs/results/goal_reach_full/s49
+mkdir -p $D
+ev() {  # run name, output name, eval flags...
+  selfnav eval runs/h2_$1 --eval-set $ES --threads 1 --json "${@:3}" > $D/$2.json 2>> runs/s49.eval.log
+}
+arm() {  # name, overrides...: train runs/h2_<name> unless finished, then its own and wrong-goal evaluations
+  name=$1; shift
+  [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name \
+    --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h2_$name.log 2>&1
+  [ -s $D/$name.json ] || ev $name $name & [ -s $D/${name}_wrong.json ] || ev $name ${name}_wrong --wrong-goals & wait
+  echo "$(date +%T) $name done"
+}
