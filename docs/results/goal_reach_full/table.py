@@ -14,15 +14,13 @@ import sys
 
 import numpy as np
 
+from selfnav.evaluation.metrics import goal_columns, spl_terms, standard_error
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ARMS = {"preset": "h2_s48_s{}", "reach": "h2_s49_reach_s{}", "tau9": "h2_s49_tau9_s{}"}
 """Each arm's run folders by seed; the preset's seeds 0-2 are session 48's own runs."""
 PRESET_LATE = "h2_s49_preset_s{}"  # the preset's seeds 3-4, trained in session 49
 SEEDS = range(5)
-
-
-def goal_spl(g: dict) -> float:
-    return float(g["success"]) * g["shortest_m"] / max(g["shortest_m"], g["walked_m"], 1e-9)
 
 
 def collect(runs: str) -> list[dict]:
@@ -37,13 +35,14 @@ def collect(runs: str) -> list[dict]:
                 d = json.load(open(p))
                 rows.append({"arm": arm, "seed": s, "view": view, "run": name, "spl": d["spl"],
                              "success": d["success"], "coverage_m2": d["coverage_m2"],
-                             "goal_spl": [round(goal_spl(g), 4) for g in d["goals"]],
+                             "goal_spl": [round(float(x), 4) for x in spl_terms(*goal_columns(d["goals"]))],
                              "shortest_m": [round(g["shortest_m"], 2) for g in d["goals"]]})
     return rows
 
 
 def se(x) -> float:
-    return float(np.std(x, ddof=1) / np.sqrt(len(x))) if len(x) > 1 else float("nan")
+    e = standard_error(x)
+    return float("nan") if e is None else e
 
 
 def main(src: str) -> int:
