@@ -1,7 +1,7 @@
 # Shared by session 49's chains (sourced after nav_dev_h2/chain_lib.sh, which sets BASE and ES): arm trains Ours'
 # navigation stage from the base (two actors) and evaluates it by `selfnav eval`'s protocol with its own and with
 # wrong goal views, the two evaluations side by side on one thread each, their JSON into s49/.
-D=docs/results/goal_reach_full/s49
+D=${D:-docs/results/goal_reach_full/s49}
 mkdir -p $D
 ev() {  # run name, output name, eval flags...
   selfnav eval runs/h2_$1 --eval-set $ES --threads 1 --json "${@:3}" > $D/$2.json 2>> runs/s49.eval.log

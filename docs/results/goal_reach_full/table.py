@@ -1,9 +1,12 @@
-"""Session 49's table: each arm's SPL by `selfnav eval`'s protocol over its training seeds, with its own goal views
-and with wrong ones; the arms' difference over seeds; own - wrong per goal; success by start-goal distance.
+"""Sessions 49-50's table, from the evaluation JSON kept in this folder (the run folders are not kept): each arm's
+SPL by `selfnav eval`'s protocol over its training seeds, with its own goal views and with wrong ones; each arm
+against the preset trained on the same base; success by start-goal distance (the evaluation's 2.5 m bins).
 
-    python docs/results/goal_reach_full/table.py runs/    # reads each run's eval.json and eval_wrong_goals.json,
-                                                          # writes s49.jsonl (this folder) and prints the tables
-    python docs/results/goal_reach_full/table.py s49.jsonl  # the tables again from the kept lines
+    python docs/results/goal_reach_full/table.py
+
+Two bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
+../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/) and session 50's base, trained again after runs/ was
+lost (the preset and memory.tau_reach=0.9, seeds 0-2, in s50/). Arms are compared only within a base.
 """
 
 from __future__ import annotations
@@ -14,82 +17,108 @@ import sys
 
 import numpy as np
 
-from selfnav.evaluation.metrics import goal_columns, spl_terms, standard_error
+from selfnav.evaluation.metrics import standard_error
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ARMS = {"preset": "h2_s48_s{}", "reach": "h2_s49_reach_s{}", "tau9": "h2_s49_tau9_s{}"}
-"""Each arm's run folders by seed; the preset's seeds 0-2 are session 48's own runs."""
-PRESET_LATE = "h2_s49_preset_s{}"  # the preset's seeds 3-4, trained in session 49
-SEEDS = range(5)
+PRIOR = os.path.join(HERE, "..", "search_prior")
+S48_OWN = os.path.join(PRIOR, "s48.jsonl")  # arm "ours": `selfnav eval`'s protocol on session 48's runs
+S48_WRONG = os.path.join(PRIOR, "s48", "u50_s{}_wrong.json")
+BINS = [(0.0, 2.5), (2.5, 5.0), (5.0, 7.5), (7.5, 10.0), (10.0, None)]
 
 
-def collect(runs: str) -> list[dict]:
+def _bins_from_goals(goals: list[dict]) -> list[dict]:
+    """The evaluation's distance breakdown (success per bin) from per-goal records, for session 48's rows."""
+    out = []
+    for lo, hi in BINS:
+        ok = [g["success"] for g in goals if g["shortest_m"] >= lo and (hi is None or g["shortest_m"] < hi)]
+        out.append({"from_m": lo, "count": len(ok), "success": float(np.mean(ok)) if ok else None})
+    return out
+
+
+def _bins(breakdown: list[dict]) -> list[dict]:
+    """The evaluation's own breakdown folded into BINS (its 10-15 m and beyond-15 m bins summed)."""
+    out = []
+    for lo, hi in BINS:
+        part = [b for b in breakdown if b["count"] and b["from_m"] >= lo and (hi is None or b["from_m"] < hi)]
+        n = sum(b["count"] for b in part)
+        out.append({"from_m": lo, "count": n,
+                    "success": sum(b["success"] * b["count"] for b in part) / n if n else None})
+    return out
+
+
+def _eval(path: str) -> dict:
+    d = json.load(open(path))
+    return {"spl": d["spl"], "success": d["success"], "coverage_m2": d["coverage_m2"], "bins": _bins(d["breakdown"])}
+
+
+def collect() -> list[dict]:
+    """One row per (base, arm, seed): own- and wrong-view evaluations where their files exist."""
     rows = []
-    for arm, pattern in ARMS.items():
-        for s in SEEDS:
-            name = (PRESET_LATE if arm == "preset" and s >= 3 else pattern).format(s)
-            for view, file in (("own", "eval.json"), ("wrong", "eval_wrong_goals.json")):
-                p = os.path.join(runs, name, file)
-                if not os.path.exists(p):
-                    continue
-                d = json.load(open(p))
-                rows.append({"arm": arm, "seed": s, "view": view, "run": name, "spl": d["spl"],
-                             "success": d["success"], "coverage_m2": d["coverage_m2"],
-                             "goal_spl": [round(float(x), 4) for x in spl_terms(*goal_columns(d["goals"]))],
-                             "shortest_m": [round(g["shortest_m"], 2) for g in d["goals"]]})
+    s48 = {json.loads(line)["run"]: json.loads(line) for line in open(S48_OWN)
+           if line.strip() and json.loads(line)["arm"] == "ours"}
+    for s in range(3):
+        r = s48[f"runs/h2_s48_s{s}"]
+        rows.append({"base": "s48", "arm": "preset", "seed": s,
+                     "own": {"spl": r["spl"], "success": r["success"], "coverage_m2": r["coverage_m2"],
+                             "bins": _bins_from_goals(r["goals"])},
+                     "wrong": _eval(S48_WRONG.format(s))})
+    for base, folder, arms in (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9"))):
+        for arm in arms:
+            for s in range(5):
+                own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
+                wrong = own.replace(".json", "_wrong.json")
+                if os.path.exists(own):
+                    rows.append({"base": base, "arm": arm, "seed": s, "own": _eval(own),
+                                 "wrong": _eval(wrong) if os.path.exists(wrong) else None})
     return rows
 
 
-def se(x) -> float:
+def _se(x) -> float:
     e = standard_error(x)
     return float("nan") if e is None else e
 
 
-def main(src: str) -> int:
-    if os.path.isdir(src):
-        rows = collect(src)
-        with open(os.path.join(HERE, "s49.jsonl"), "w") as f:
-            f.writelines(json.dumps(r) + "\n" for r in rows)
-    else:
-        rows = [json.loads(line) for line in open(src) if line.strip()]
-    get = {(r["arm"], r["seed"], r["view"]): r for r in rows}
-    print("| arm | seeds | SPL %, own views (per seed) | mean ± SE | wrong views (per seed) | own - wrong, per goal |")
-    print("|---|---|---|---|---|---|")
-    means = {}
-    for arm in ARMS:
-        own = [get[arm, s, "own"] for s in SEEDS if (arm, s, "own") in get]
-        wrong = [get[arm, s, "wrong"] for s in SEEDS if (arm, s, "wrong") in get]
-        if not own:
+def main() -> int:
+    rows = collect()
+    print("| base | arm | seeds | SPL %, own views (per seed) | mean ± SE | wrong views (per seed) | own - wrong, "
+          "over seeds |")
+    print("|---|---|---|---|---|---|---|")
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["base"], r["arm"]), []).append(r)
+    for (base, arm), rs in groups.items():
+        own = [100 * r["own"]["spl"] for r in rs]
+        paired = [r for r in rs if r["wrong"]]
+        wrong = [100 * r["wrong"]["spl"] for r in paired]
+        diff = [100 * (r["own"]["spl"] - r["wrong"]["spl"]) for r in paired]
+        print(f"| {base} | {arm} | {len(rs)} | {' / '.join(f'{x:.1f}' for x in own)} | {np.mean(own):.1f} ± "
+              f"{_se(own):.1f} | {' / '.join(f'{x:.1f}' for x in wrong)} | {np.mean(diff):+.1f} ± {_se(diff):.1f} |")
+    print()
+    for (base, arm), rs in groups.items():
+        ref = groups.get((base, "preset"))
+        if arm == "preset" or not ref:
             continue
-        spl = [100 * r["spl"] for r in own]
-        means[arm] = {r["seed"]: 100 * r["spl"] for r in own}
-        d = [a - b for r in own if (arm, r["seed"], "wrong") in get
-             for a, b in zip(r["goal_spl"], get[arm, r["seed"], "wrong"]["goal_spl"])]
-        dd = f"{100 * np.mean(d):+.1f} ± {100 * se(d):.1f} ({len(d)} goals)" if d else ""
-        ws = " / ".join(f"{100 * r['spl']:.1f}" for r in wrong)
-        print(f"| {arm} | {len(own)} | {' / '.join(f'{x:.1f}' for x in spl)} | {np.mean(spl):.1f} ± {se(spl):.1f} | "
-              f"{ws} | {dd} |")
-    b = list(means.get("preset", {}).values())
-    for arm in ARMS:
-        a = list(means.get(arm, {}).values())
-        if arm != "preset" and len(a) > 1 and len(b) > 1:
-            print(f"\n{arm} - preset over seeds: {np.mean(a) - np.mean(b):+.1f} ± {np.hypot(se(a), se(b)):.1f} SPL "
-                  "points")
-    print("\n| arm | success %, goals 0-2 m | 2-4 m | 4-6 m | beyond 6 m |")
-    print("|---|---|---|---|---|")
-    edges = [0, 2, 4, 6, np.inf]
-    for arm in ARMS:
-        own = [get[arm, s, "own"] for s in SEEDS if (arm, s, "own") in get]
+        a = [100 * r["own"]["spl"] for r in rs]
+        b = [100 * r["own"]["spl"] for r in ref]
+        line = f"{base}: {arm} - preset over seeds {np.mean(a) - np.mean(b):+.1f} ± {np.hypot(_se(a), _se(b)):.1f}"
+        pairs = {r["seed"]: 100 * r["own"]["spl"] for r in ref}
+        d = [100 * r["own"]["spl"] - pairs[r["seed"]] for r in rs if r["seed"] in pairs]
+        if len(d) > 1:
+            line += f"; paired by seed ({len(d)}) {np.mean(d):+.1f} ± {_se(d):.1f}"
+        print(line + " SPL points")
+    print("\n| base | arm | success %, goals 0-2.5 m | 2.5-5 m | 5-7.5 m | 7.5-10 m | beyond 10 m |")
+    print("|---|---|---|---|---|---|---|")
+    for (base, arm), rs in groups.items():
         cells = []
-        for lo, hi in zip(edges, edges[1:]):
-            ok = [g > 0 for r in own for g, m in zip(r["goal_spl"], r["shortest_m"]) if lo <= m < hi]
-            cells.append(f"{100 * np.mean(ok):.0f} ({len(ok)})" if ok else "")
-        if own:
-            print(f"| {arm} | " + " | ".join(cells) + " |")
+        for i in range(len(BINS)):
+            n = sum(r["own"]["bins"][i]["count"] for r in rs)
+            hit = sum(r["own"]["bins"][i]["count"] * (r["own"]["bins"][i]["success"] or 0) for r in rs)
+            cells.append(f"{100 * hit / n:.0f} ({n})" if n else "")
+        print(f"| {base} | {arm} | " + " | ".join(cells) + " |")
     return 0
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) != 1:
         sys.exit(__doc__)
-    sys.exit(main(sys.argv[1]))
+    sys.exit(main())
