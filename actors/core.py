@@ -23,7 +23,8 @@ from selfnav.agent.memory import MemoryStep
 from selfnav.agent.models import build_models, load_arrays
 from selfnav.agent.nets import needs_view_features
 from selfnav.agent.rewards import (DenseNavTracker, OracleProgress, curiosity_reward, ec_reward,
-                                   oracle_coverage_reward, oracle_goal_reward, sparse_nav_reward)
+                                   oracle_coverage_reward, oracle_goal_reward, reach_streak,
+                                   sparse_nav_reward)
 from selfnav.agent.step import AgentStep
 from selfnav.protocol.codec import Message
 from selfnav.protocol.schema import NO_PATH, REWARD_INDEX, REWARD_SOURCES
@@ -73,6 +74,8 @@ class _Goal:
     dense: DenseNavTracker = field(default_factory=DenseNavTracker)
     last_length: float = math.inf
     """l_{t-1}: the memory-graph distance to the goal a step earlier (ours)."""
+    streak: int = 0
+    """Steps running on which R(x_t, x*) has exceeded tau_reach for this goal (memory.reach_steps)."""
     distance: float = math.inf
     """The distance from the current view to the goal that the auxiliary loss learns (ppo.distance_coef): l_t for
     ours, the true geodesic distance for eval-set goals."""
@@ -356,7 +359,7 @@ class ActorCore:
                                  goal_id=len(s.goal.images) - 1 if nav_phase else -1, pose=np.asarray(s.info["pose"]),
                                  feat=k.feat, goal_dist=distance)
                 if reached:
-                    s.goal.index = None  # the next step sets a new goal
+                    s.goal.index, s.goal.streak = None, 0  # the next step sets a new goal
                     if cfg.stages.nav_respawn:  # the next trial starts from the entrance
                         self._respawn(i)
             self.steps_done += len(self.slots)
@@ -479,7 +482,9 @@ class ActorCore:
             p_goal = float(torch.sigmoid(rnet.logits_from_keys(rnet.query_key(g[None]), s.goal.key[None]))[0])
             tau_reach = m.tau if m.tau_reach is None else m.tau_reach
             graph_rule = m.reach_graph_edges if s.goal.node is not None else None
-            r[src["sparse_nav"]] = sparse_nav_reward(p_goal, tau_reach, m.beta_nav, s.goal.last_length, graph_rule)
+            s.goal.streak = reach_streak(s.goal.streak, p_goal, tau_reach)
+            r[src["sparse_nav"]] = sparse_nav_reward(p_goal, tau_reach, m.beta_nav, s.goal.last_length, graph_rule,
+                                                     s.goal.streak, m.reach_steps)
             true_d = s.env.unwrapped.geometry.geodesic(s.env.unwrapped.state, s.truth.goal_state)
             s.goal.distance = true_d
             if s.goal.node is not None:

@@ -94,6 +94,10 @@ class MemoryConfig:
     tau_reach: float | None = None
     """The agent counts its goal as reached, and earns the sparse reward, when R(x_t, x*) > tau_reach; None: tau,
     as the paper's reward (eq. 6) states. `selfnav rnet eval` shows how far from the goal each threshold fires."""
+    reach_steps: int = 1
+    """The goal counts as reached only when R(x_t, x*) > tau_reach on this many steps running, this one included;
+    1: eq. 6 as the paper. Offline on a full R (docs/results/reach_rules/, session 49), at 2 the first firing came
+    within 1 m of the goal for 24% of goals against 12% at 1, and caught 62% of the true arrivals against 72%."""
     reach_graph_edges: int | None = None
     """With a number k, the agent (ours, goals from its memory) also counts its goal reached only if, a step
     earlier, its memory-graph distance to the goal was at most k edges; None: R alone, as the paper."""
@@ -372,6 +376,8 @@ class Config:
                         f"{self.stages.curve_every}, {self.stages.curve_goals}")
         if m.tau_reach is not None and not 0 < m.tau_reach < 1:
             errs.append(f"memory.tau_reach must be null or in (0, 1), got {m.tau_reach}")
+        if m.reach_steps < 1:
+            errs.append(f"memory.reach_steps must be at least 1, got {m.reach_steps}")
         if m.reach_graph_edges is not None and m.reach_graph_edges < 0:
             errs.append(f"memory.reach_graph_edges must be null or at least 0, got {m.reach_graph_edges}")
         if m.beta_dense < 0:

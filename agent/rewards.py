@@ -26,12 +26,19 @@ def ec_reward(novelty: float, alpha: float, beta: float) -> float:
 
 
 def sparse_nav_reward(reach_prob: float, tau: float, beta: float, prev_length: float = 0.0,
-                      max_edges: int | None = None) -> float:
+                      max_edges: int | None = None, streak: int = 1, steps: int = 1) -> float:
     """beta * 1{R(x_t, x*) > tau} (eq. 6): the agent believes it has reached its goal. With max_edges, also
     1{l_{t-1} <= max_edges}: a step earlier its localisation p_{t-1} already stood within max_edges memory-graph
-    edges of the goal, so a look-alike view far from the goal does not count (not in the paper)."""
+    edges of the goal, so a look-alike view far from the goal does not count (not in the paper). With steps > 1,
+    also 1{streak >= steps}: R has exceeded tau on `streak` steps running, this one included, so a single
+    look-alike view passed by does not count (not in the paper; `reach_streak` counts them)."""
     near = max_edges is None or prev_length <= max_edges
-    return beta * float(reach_prob > tau and near)
+    return beta * float(reach_prob > tau and near and streak >= steps)
+
+
+def reach_streak(prev: int, reach_prob: float, tau: float) -> int:
+    """How many steps running R(x_t, x*) has exceeded tau, this one included, given the count a step earlier."""
+    return prev + 1 if reach_prob > tau else 0
 
 
 DENSE_RULES = ("minima", "progress")

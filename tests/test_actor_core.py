@@ -56,11 +56,11 @@ def test_explore_chunks_reward_timing_and_memory():
         decode(encode(c))  # every chunk is a valid wire message
 
 
-def _navigate_on_the_goal(tau: float, tau_reach: float | None = None):
+def _navigate_on_the_goal(tau: float, tau_reach: float | None = None, reach_steps: int = 1):
     """A navigation episode of an agent that turns in place, its every goal set where it stands; R says "reached"
     never (tau near 1) or always (tau near 0). Returns the episode's stats."""
     cfg = preset("tiny")
-    cfg.memory.tau, cfg.memory.tau_reach = tau, tau_reach
+    cfg.memory.tau, cfg.memory.tau_reach, cfg.memory.reach_steps = tau, tau_reach, reach_steps
     core = ActorCore(cfg, 1, "r", "a0", seed=0)
     core.apply(Message("control", {"run": "r", "stage": "navigate", "command": "run", "seq": 1, "versions": {}}))
     models = build_models(cfg)
@@ -102,6 +102,14 @@ def test_the_true_distance_of_each_reached_is_recorded():
 def test_tau_reach_decides_arrival_apart_from_novelty():
     stats, _ = _navigate_on_the_goal(tau=1e-6, tau_reach=0.999999)  # novelty's tau would fire at every step
     assert stats["goals_reached"] == 0 and stats["reward_sparse_nav"] == 0.0 and stats["goals_set"] == 1
+
+
+def test_reach_steps_holds_each_goal_for_its_steps_and_starts_the_count_again():
+    """R says "reached" at every step; with reach_steps 2 each goal takes two steps, the count starting afresh for
+    the next goal (carried over, every goal after the first would be reached on its first step)."""
+    stats, cfg = _navigate_on_the_goal(tau=1e-6, reach_steps=2)
+    assert stats["goals_reached"] == cfg.stages.nav_steps // 2 == stats["goals_set"]
+    assert stats["reward_sparse_nav"] == cfg.memory.beta_nav * stats["goals_reached"]
 
 
 def _chain_memory_actor(cfg):

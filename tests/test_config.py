@@ -34,6 +34,10 @@ def test_invalid_config_lists_every_problem():
     with pytest.raises(ValueError, match=r"policy.waypoint_ahead must be >= 0 .*got -2"):
         Config.from_dict(d)
     d = preset("tiny").to_dict()
+    d["memory"]["reach_steps"] = 0
+    with pytest.raises(ValueError, match="memory.reach_steps must be at least 1, got 0"):
+        Config.from_dict(d)
+    d = preset("tiny").to_dict()
     d["ppo"]["bogus"] = 1
     with pytest.raises(ValueError, match="unknown field"):
         Config.from_dict(d)

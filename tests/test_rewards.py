@@ -97,3 +97,15 @@ def test_sparse_reward_with_the_graph_rule():
     assert sparse_nav_reward(0.95, 0.9, 2.0, prev_length=3, max_edges=1) == 0.0  # a look-alike far on the graph
     assert sparse_nav_reward(0.95, 0.9, 2.0, prev_length=float("inf"), max_edges=1) == 0.0
     assert sparse_nav_reward(0.5, 0.9, 2.0, prev_length=0, max_edges=1) == 0.0
+
+
+def test_sparse_reward_held_over_steps():
+    from selfnav.agent.rewards import reach_streak, sparse_nav_reward
+
+    streak, paid = 0, []
+    for p in (0.9, 0.4, 0.9, 0.95, 0.99, 0.3):  # one look-alike passed by, then three views like the goal
+        streak = reach_streak(streak, p, 0.5)
+        paid.append(sparse_nav_reward(p, 0.5, 2.0, streak=streak, steps=2))
+    assert paid == [0.0, 0.0, 0.0, 2.0, 2.0, 0.0]
+    assert sparse_nav_reward(0.9, 0.5, 2.0, streak=1, steps=1) == 2.0  # eq. 6: one step is enough
+    assert sparse_nav_reward(0.4, 0.5, 2.0, streak=5, steps=2) == 0.0  # a streak never pays a view below tau
