@@ -62,7 +62,7 @@ def collect() -> list[dict]:
                      "own": {"spl": r["spl"], "success": r["success"], "coverage_m2": r["coverage_m2"],
                              "bins": _bins_from_goals(r["goals"])},
                      "wrong": _eval(S48_WRONG.format(s))})
-    for base, folder, arms in (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9"))):
+    for base, folder, arms in (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2"))):
         for arm in arms:
             for s in range(5):
                 own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
