@@ -107,5 +107,6 @@ def test_sparse_reward_held_over_steps():
         streak = reach_streak(streak, p, 0.5)
         paid.append(sparse_nav_reward(p, 0.5, 2.0, streak=streak, steps=2))
     assert paid == [0.0, 0.0, 0.0, 2.0, 2.0, 0.0]
+    assert reach_streak(3, 0.5, 0.5) == 0  # R at tau is not above it: eq. 6's strict inequality ends the streak
     assert sparse_nav_reward(0.9, 0.5, 2.0, streak=1, steps=1) == 2.0  # eq. 6: one step is enough
     assert sparse_nav_reward(0.4, 0.5, 2.0, streak=5, steps=2) == 0.0  # a streak never pays a view below tau
