@@ -1,6 +1,7 @@
 # Shared by session 49's chains (sourced after nav_dev_h2/chain_lib.sh, which sets BASE and ES): arm trains Ours'
 # navigation stage from the base (two actors) and evaluates it by `selfnav eval`'s protocol with its own and with
-# wrong goal views, the two evaluations side by side on one thread each, their JSON into s49/.
+# wrong goal views, the two evaluations side by side on one thread each, their JSON into $D (s49/ unless set); from
+# session 51 on it also keeps the run's navigation training rows there (train_rows.py).
 D=${D:-docs/results/goal_reach_full/s49}
 mkdir -p $D
 ev() {  # run name, output name, eval flags...
@@ -10,6 +11,7 @@ arm() {  # name, overrides...: train runs/h2_<name> unless finished, then its ow
   name=$1; shift
   [ -f runs/h2_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house 2 --out runs/h2_$name \
     --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h2_$name.log 2>&1
+  [ -s $D/${name}_train.json ] || python docs/results/goal_reach_full/train_rows.py runs/h2_$name --out $D
   [ -s $D/$name.json ] || ev $name $name & [ -s $D/${name}_wrong.json ] || ev $name ${name}_wrong --wrong-goals & wait
   echo "$(date +%T) $name done"
 }

@@ -6,7 +6,8 @@ against the preset trained on the same base; success by start-goal distance (the
 
 Two bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
 ../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/) and session 50's base, trained again after runs/ was
-lost (the preset and memory.tau_reach=0.9, seeds 0-2, in s50/). Arms are compared only within a base.
+lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
+train_rows.py). Arms are compared only within a base.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PRIOR = os.path.join(HERE, "..", "search_prior")
 S48_OWN = os.path.join(PRIOR, "s48.jsonl")  # arm "ours": `selfnav eval`'s protocol on session 48's runs
 S48_WRONG = os.path.join(PRIOR, "s48", "u50_s{}_wrong.json")
+LAST = 10
+"""The training table's window: the navigation stage's last updates."""
 BINS = [(0.0, 2.5), (2.5, 5.0), (5.0, 7.5), (7.5, 10.0), (10.0, None)]
 
 
@@ -67,9 +70,11 @@ def collect() -> list[dict]:
             for s in range(5):
                 own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
                 wrong = own.replace(".json", "_wrong.json")
+                train = own.replace(".json", "_train.json")
                 if os.path.exists(own):
                     rows.append({"base": base, "arm": arm, "seed": s, "own": _eval(own),
-                                 "wrong": _eval(wrong) if os.path.exists(wrong) else None})
+                                 "wrong": _eval(wrong) if os.path.exists(wrong) else None,
+                                 "train": json.load(open(train))["rows"] if os.path.exists(train) else None})
     return rows
 
 
@@ -115,6 +120,20 @@ def main() -> int:
             hit = sum(r["own"]["bins"][i]["count"] * (r["own"]["bins"][i]["success"] or 0) for r in rs)
             cells.append(f"{100 * hit / n:.0f} ({n})" if n else "")
         print(f"| {base} | {arm} | " + " | ".join(cells) + " |")
+    trained = {key: [r["train"][-LAST:] for r in rs if r.get("train")] for key, rs in groups.items()}
+    if any(trained.values()):
+        print(f"\nTraining, the last {LAST} updates' means per episode (per seed, then the seeds' mean ± SE):\n")
+        print("| base | arm | seeds | R's \"reached\" | true arrivals within 1 m | true distance at \"reached\", m "
+              "| share of \"reached\" within 1 m |")
+        print("|---|---|---|---|---|---|---|")
+        for (base, arm), runs in trained.items():
+            if not runs:
+                continue
+            cells = []
+            for k in ("goals_reached", "oracle_goals_reached", "reached_true_m", "reached_within_1m"):
+                per = [float(np.mean([row[k] for row in rows if row[k] is not None])) for rows in runs]
+                cells.append(f"{np.mean(per):.2f} ± {_se(per):.2f}")
+            print(f"| {base} | {arm} | {len(runs)} | " + " | ".join(cells) + " |")
     return 0
 
 
