@@ -111,6 +111,10 @@ def main() -> int:
         if len(d) > 1:
             line += f"; paired by seed ({len(d)}) {np.mean(d):+.1f} ± {_se(d):.1f}"
         print(line + " SPL points")
+    rnd = os.path.join(HERE, "s50", "base_random.json")
+    if os.path.exists(rnd):
+        r = _eval(rnd)
+        print(f"s50: Random on the base's eval set {100 * r['spl']:.1f} SPL, success {100 * r['success']:.0f}%")
     print("\n| base | arm | success %, goals 0-2.5 m | 2.5-5 m | 5-7.5 m | 7.5-10 m | beyond 10 m |")
     print("|---|---|---|---|---|---|---|")
     for (base, arm), rs in groups.items():
