@@ -46,7 +46,10 @@ def main(argv: list[str] | None = None) -> int:
         path = os.path.join(run, "metrics.jsonl")
         if not os.path.exists(path):
             sys.exit(f"{run}: no metrics.jsonl")
-        rows = navigation_rows(path)
+        try:
+            rows = navigation_rows(path)
+        except ValueError as e:
+            sys.exit(str(e))
         if not rows:
             sys.exit(f"{path}: no navigation-stage rows")
         name = os.path.basename(os.path.normpath(run)).removeprefix("h2_")
