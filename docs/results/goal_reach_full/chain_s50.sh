@@ -6,8 +6,8 @@
 # folder were lost), so the base is trained again (chain_lib's base(): R and exploration on house 2, its eval set
 # and Random's figure) and the preset again beside reach_steps at each seed, interleaved so that a cut-off chain
 # still leaves pairs; tau 0.9 last (the host ran at about half speed, and tau 0.9 was trained once before). Own and
-# wrong-goal evaluations as in chain_s49.sh, their JSON to s50/. Run with PYTHONPATH at a frozen worktree (the
-# base: 11b5a6e; the arms: 446c346, whose reach_steps defaults to eq. 6).
+# wrong-goal evaluations as in chain_s49.sh, their JSON to s50/. Run with PYTHONPATH at a frozen worktree of 446c346
+# (session 51 ran the base and every arm on it; its reach_steps defaults to eq. 6, so its base is 11b5a6e's).
 source "${CHAIN_LIB:-$(dirname "$0")/../nav_dev_h2/chain_lib.sh}"  # BASE, ES, base()
 D=docs/results/goal_reach_full/s50
 source "${ARMS_LIB:-$(dirname "$0")/arms.sh}"  # arm(), ev()

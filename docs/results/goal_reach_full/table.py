@@ -24,6 +24,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PRIOR = os.path.join(HERE, "..", "search_prior")
 S48_OWN = os.path.join(PRIOR, "s48.jsonl")  # arm "ours": `selfnav eval`'s protocol on session 48's runs
 S48_WRONG = os.path.join(PRIOR, "s48", "u50_s{}_wrong.json")
+BASES = (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2")))
+"""Per base: its name, the folder of its evaluations, its arms."""
 LAST = 10
 """The training table's window: the navigation stage's last updates."""
 BINS = [(0.0, 2.5), (2.5, 5.0), (5.0, 7.5), (7.5, 10.0), (10.0, None)]
@@ -65,7 +67,7 @@ def collect() -> list[dict]:
                      "own": {"spl": r["spl"], "success": r["success"], "coverage_m2": r["coverage_m2"],
                              "bins": _bins_from_goals(r["goals"])},
                      "wrong": _eval(S48_WRONG.format(s))})
-    for base, folder, arms in (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2"))):
+    for base, folder, arms in BASES:
         for arm in arms:
             for s in range(5):
                 own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
@@ -111,10 +113,11 @@ def main() -> int:
         if len(d) > 1:
             line += f"; paired by seed ({len(d)}) {np.mean(d):+.1f} ± {_se(d):.1f}"
         print(line + " SPL points")
-    rnd = os.path.join(HERE, "s50", "base_random.json")
-    if os.path.exists(rnd):
-        r = _eval(rnd)
-        print(f"s50: Random on the base's eval set {100 * r['spl']:.1f} SPL, success {100 * r['success']:.0f}%")
+    for base, folder, _ in BASES:  # Random's figure on the eval set, where the base's folder keeps it
+        rnd = os.path.join(HERE, folder, "base_random.json")
+        if os.path.exists(rnd):
+            r = _eval(rnd)
+            print(f"{base}: Random on the base's eval set {100 * r['spl']:.1f} SPL, success {100 * r['success']:.0f}%")
     print("\n| base | arm | success %, goals 0-2.5 m | 2.5-5 m | 5-7.5 m | 7.5-10 m | beyond 10 m |")
     print("|---|---|---|---|---|---|---|")
     for (base, arm), rs in groups.items():
