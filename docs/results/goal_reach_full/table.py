@@ -69,7 +69,7 @@ def collect() -> list[dict]:
                      "wrong": _eval(S48_WRONG.format(s))})
     for base, folder, arms in BASES:
         for arm in arms:
-            for s in range(5):
+            for s in range(6):
                 own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
                 wrong = own.replace(".json", "_wrong.json")
                 train = own.replace(".json", "_train.json")
