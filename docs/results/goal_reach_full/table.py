@@ -7,7 +7,9 @@ against the preset trained on the same base; success by start-goal distance (the
 Two bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
 ../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/) and session 50's base, trained again after runs/ was
 lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
-train_rows.py). Arms are compared only within a base.
+train_rows.py; session 52 added seeds 3-5 there) and house 14's base (session 52, a house nobody had used: the
+preset and memory.reach_steps=2, in h14/, with Random's figure on its eval set). Arms are compared only within a
+base.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PRIOR = os.path.join(HERE, "..", "search_prior")
 S48_OWN = os.path.join(PRIOR, "s48.jsonl")  # arm "ours": `selfnav eval`'s protocol on session 48's runs
 S48_WRONG = os.path.join(PRIOR, "s48", "u50_s{}_wrong.json")
-BASES = (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2")))
+BASES = (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2")),
+         ("h14", "h14", ("preset", "steps2")))
 """Per base: its name, the folder of its evaluations, its arms."""
 LAST = 10
 """The training table's window: the navigation stage's last updates."""
