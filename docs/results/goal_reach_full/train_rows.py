@@ -4,7 +4,8 @@ which "reached" fired and its share within 1 m, and the sparse and dense rewards
 
     python docs/results/goal_reach_full/train_rows.py runs/h2_s50_preset_s0 ... --out docs/results/goal_reach_full/s50
 
-Each run's rows go to <out>/<run name without "h2_">_train.json; a run without navigation rows is an error.
+Each run's rows go to <out>/<run name without its house prefix, "h2_" or "h14_">_train.json; a run without
+navigation rows is an error.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 
 KEYS = ("episode/goals_reached", "episode/oracle_goals_reached", "episode/goals_set", "episode/reached_true_m",
@@ -52,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.exit(str(e))
         if not rows:
             sys.exit(f"{path}: no navigation-stage rows")
-        name = os.path.basename(os.path.normpath(run)).removeprefix("h2_")
+        name = re.sub(r"^h\d+_", "", os.path.basename(os.path.normpath(run)))
         with open(os.path.join(a.out, f"{name}_train.json"), "w") as f:  # a row a line
             f.write('{"run": %s, "rows": [\n%s\n]}\n' % (json.dumps(run), ",\n".join(map(json.dumps, rows))))
         print(f"{name}: {len(rows)} rows")
