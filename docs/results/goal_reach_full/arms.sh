@@ -11,8 +11,8 @@ ev() {  # run name, output name, eval flags...
 }
 arm() {  # name, overrides...: train runs/h<HOUSE>_<name> unless finished, then its own and wrong-goal evaluations
   name=$1; shift
-  [ -f runs/h${HOUSE}_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house $HOUSE --out runs/h${HOUSE}_$name \
-    --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h${HOUSE}_$name.log 2>&1
+  [ -f runs/h${HOUSE}_$name/checkpoints/final.pt ] || selfnav train --preset cpu --house $HOUSE \
+    --out runs/h${HOUSE}_$name --init-from $BASE --init-stage navigate --no-progress "$@" > runs/h${HOUSE}_$name.log 2>&1
   [ -s $D/${name}_train.json ] || python docs/results/goal_reach_full/train_rows.py runs/h${HOUSE}_$name --out $D
   [ -s $D/$name.json ] || ev $name $name & [ -s $D/${name}_wrong.json ] || ev $name ${name}_wrong --wrong-goals & wait
   echo "$(date +%T) $name done"

@@ -5,11 +5,11 @@ against the preset trained on the same base; success by start-goal distance (the
     python docs/results/goal_reach_full/table.py
 
 Three bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
-../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/) and session 50's base, trained again after runs/ was
-lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
-train_rows.py; session 52 added seeds 3-5 there) and house 14's base (session 52, a house nobody had used: the
-preset and memory.reach_steps=2, in h14/, with Random's figure on its eval set). Arms are compared only within a
-base.
+../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/); session 50's house-2 base, trained again after runs/
+was lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
+train_rows.py; session 52 added seeds 3-5 there); and house 14's base (session 52, a house nobody had used: the
+preset and memory.reach_steps=2, in h14/). Each base's folder keeps Random's figure on its eval set where it was
+measured. Arms are compared only within a base.
 """
 
 from __future__ import annotations
