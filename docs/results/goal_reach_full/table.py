@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sys
 
 import numpy as np
@@ -71,15 +72,16 @@ def collect() -> list[dict]:
                              "bins": _bins_from_goals(r["goals"])},
                      "wrong": _eval(S48_WRONG.format(s))})
     for base, folder, arms in BASES:
-        for arm in arms:
-            for s in range(6):
+        names = os.listdir(os.path.join(HERE, folder))
+        for arm in arms:  # every seed whose own-view evaluation is in the folder, in seed order
+            seeds = sorted(int(m[1]) for m in map(re.compile(rf"{folder}_{arm}_s(\d+)\.json").fullmatch, names) if m)
+            for s in seeds:
                 own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
                 wrong = own.replace(".json", "_wrong.json")
                 train = own.replace(".json", "_train.json")
-                if os.path.exists(own):
-                    rows.append({"base": base, "arm": arm, "seed": s, "own": _eval(own),
-                                 "wrong": _eval(wrong) if os.path.exists(wrong) else None,
-                                 "train": json.load(open(train))["rows"] if os.path.exists(train) else None})
+                rows.append({"base": base, "arm": arm, "seed": s, "own": _eval(own),
+                             "wrong": _eval(wrong) if os.path.exists(wrong) else None,
+                             "train": json.load(open(train))["rows"] if os.path.exists(train) else None})
     return rows
 
 
