@@ -29,6 +29,9 @@ class EnvConfig:
     """Metres moved by the forward action (the paper: 1 m)."""
     turn_deg: float = 45.0
     """Degrees turned by each turn action (the paper: 45)."""
+    hfov_deg: float = 90.0
+    """Horizontal field of view of the camera in degrees (the paper does not state one; 90 is Habitat's default).
+    Eval sets record theirs, and a run refuses one rendered at another."""
     n_rooms: int | None = None
     """Rooms per floor of generated houses (None: drawn from 5..8)."""
     n_floors: int = 1
@@ -358,6 +361,8 @@ class Config:
         e, r, m, pp = self.env, self.rnet, self.memory, self.ppo
         if e.width < 16 or e.height < 16:
             errs.append(f"env.width/height must be at least 16, got {e.width}x{e.height}")
+        if not 10 <= e.hfov_deg <= 170:
+            errs.append(f"env.hfov_deg must be in [10, 170] degrees, got {e.hfov_deg}")
         if e.renderer not in ("tiny", "egl"):
             errs.append(f"env.renderer must be 'tiny' or 'egl', got {e.renderer!r}")
         if e.n_floors not in (1, 2):

@@ -26,6 +26,10 @@ def get_eval_set(path: str, env, house, n: int) -> EvalSet:
         es = EvalSet.load(path)
         if str(es.house) != str(house):
             raise ValueError(f"{path} is an eval set for house {es.house}, not {house}")
+        world = env.unwrapped.world
+        if es.views.shape[1:] != (world.height, world.width, 3) or es.hfov_deg != world.hfov_deg:
+            raise ValueError(f"{path} holds views of {es.views.shape[2]}x{es.views.shape[1]} at {es.hfov_deg:g} "
+                             f"degrees, the run renders {world.width}x{world.height} at {world.hfov_deg:g}")
         return es
     es = make_eval_set(env, house, n)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)

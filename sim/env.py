@@ -143,4 +143,4 @@ def make_env(house, cfg: Config, max_steps: int):
     e = cfg.env
     return gym.make("selfnav/House-v0", house=house, width=e.width, height=e.height, forward_step=e.forward_step,
                     turn_deg=e.turn_deg, max_steps=max_steps, n_rooms=e.n_rooms, n_floors=e.n_floors,
-                    renderer=e.renderer)
+                    renderer=e.renderer, hfov_deg=e.hfov_deg)

@@ -21,13 +21,15 @@ class EvalSet:
     states: list[AgentState]
     yaws: np.ndarray  # [N]
     start_distance: np.ndarray  # [N] geodesic from the entrance (m)
+    hfov_deg: float = 90.0  # the camera's horizontal field of view the views were rendered at (files before it: 90)
 
     def __len__(self):
         return len(self.states)
 
     def head(self, n: int) -> "EvalSet":
         """The first n goals (a small fixed evaluation, e.g. for learning curves)."""
-        return EvalSet(self.house, self.views[:n], self.states[:n], self.yaws[:n], self.start_distance[:n])
+        return EvalSet(self.house, self.views[:n], self.states[:n], self.yaws[:n], self.start_distance[:n],
+                       self.hfov_deg)
 
     def with_wrong_views(self) -> "EvalSet":
         """The wrong-goal control's set (`eval --wrong-goals`): goal g keeps its state, heading and distance, with
@@ -35,11 +37,11 @@ class EvalSet:
         if len(self) < 2:
             raise ValueError(f"wrong goals need an eval set of at least 2 goals, not {len(self)}")
         return EvalSet(self.house, np.roll(self.views, -(len(self) // 2), axis=0), self.states, self.yaws,
-                       self.start_distance)
+                       self.start_distance, self.hfov_deg)
 
     def save(self, path: str):
         arr = np.array([[s.x, s.y, s.layer] for s in self.states], float)
-        meta = np.array(json.dumps({"format": FORMAT, "house": self.house}))
+        meta = np.array(json.dumps({"format": FORMAT, "house": self.house, "hfov_deg": self.hfov_deg}))
         atomic_write(path, "wb", lambda f: np.savez_compressed(f, views=self.views, states=arr, yaws=self.yaws,
                                                                start_distance=self.start_distance, meta=meta))
 
@@ -57,7 +59,7 @@ class EvalSet:
         if views.dtype != np.uint8 or views.ndim != 4 or len(views) != n or len(yaws) != n or len(dist) != n:
             raise ValueError(f"{path}: inconsistent arrays (views {views.shape}, states {states.shape})")
         return EvalSet(meta["house"], views, [AgentState(float(x), float(y), int(l)) for x, y, l in states], yaws,
-                       dist)
+                       dist, float(meta.get("hfov_deg", 90.0)))
 
 
 def make_eval_set(env, house, n: int, seed: int = 2020) -> EvalSet:
@@ -69,4 +71,5 @@ def make_eval_set(env, house, n: int, seed: int = 2020) -> EvalSet:
     goals = base.sample_goal_states(rng, n)
     views = np.stack([base.render_view(s, yaw) for s, yaw in goals])
     dist = np.array([geo.geodesic(start, s) for s, _ in goals])
-    return EvalSet(str(house), views, [s for s, _ in goals], np.array([y for _, y in goals]), dist)
+    return EvalSet(str(house), views, [s for s, _ in goals], np.array([y for _, y in goals]), dist,
+                   base.world.hfov_deg)

@@ -180,7 +180,7 @@ class World:
         if renderer not in ("tiny", "egl"):
             raise ValueError(f"renderer must be 'tiny' or 'egl', got {renderer!r}")
         self.spec = spec
-        self.width, self.height = width, height
+        self.width, self.height, self.hfov_deg = width, height, float(hfov_deg)
         self.client = p.connect(p.DIRECT)
         self._renderer = p.ER_TINY_RENDERER
         if renderer == "egl":

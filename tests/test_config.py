@@ -38,6 +38,10 @@ def test_invalid_config_lists_every_problem():
     with pytest.raises(ValueError, match="memory.reach_steps must be at least 1, got 0"):
         Config.from_dict(d)
     d = preset("tiny").to_dict()
+    d["env"]["hfov_deg"] = 180
+    with pytest.raises(ValueError, match=r"env.hfov_deg must be in \[10, 170\] degrees, got 180"):
+        Config.from_dict(d)
+    d = preset("tiny").to_dict()
     d["ppo"]["bogus"] = 1
     with pytest.raises(ValueError, match="unknown field"):
         Config.from_dict(d)

@@ -369,3 +369,37 @@ def test_a_waypoint_agent_is_shown_the_next_entry_towards_its_goal():
             agent.act(views[20], 20, goal)
         got = ["goal" if g is goal else [k for k in range(4) if np.array_equal(g, views[10 + k])][0] for g in seen]
         assert got == expect
+
+
+def test_eval_set_records_its_field_of_view_and_a_run_refuses_another(tmp_path):
+    """env.hfov_deg reaches the camera (a wider view of the same pose shows a different image), the eval set keeps
+    the angle its views were rendered at, and get_eval_set refuses a set whose views are of another angle or size,
+    naming both, rather than scoring a run on goal views it never sees. A file written before the field reads as 90."""
+    import json
+
+    from selfnav.agent.config import preset
+    from selfnav.evaluation.run_eval import get_eval_set
+    from selfnav.sim.env import make_env
+
+    cfg = preset("tiny")
+    narrow, wide = make_env(1, cfg, 10), None
+    try:
+        cfg.env.hfov_deg = 120.0
+        wide = make_env(1, cfg, 10)
+        a, b = make_eval_set(narrow, 1, n=2, seed=3), make_eval_set(wide, 1, n=2, seed=3)
+        assert (a.hfov_deg, b.hfov_deg) == (90.0, 120.0) and a.states == b.states
+        assert not np.array_equal(a.views, b.views)
+        path = str(tmp_path / "es.npz")
+        b.save(path)
+        assert EvalSet.load(path).hfov_deg == 120.0
+        assert get_eval_set(path, wide, 1, 2).hfov_deg == 120.0
+        with pytest.raises(ValueError, match="at 120 degrees, the run renders 32x32 at 90"):
+            get_eval_set(path, narrow, 1, 2)
+        z = dict(np.load(path))  # as written before the field: no hfov_deg in its meta
+        z["meta"] = np.array(json.dumps({"format": "selfnav.evalset/1", "house": "1"}))
+        np.savez_compressed(str(tmp_path / "old.npz"), **z)
+        assert EvalSet.load(str(tmp_path / "old.npz")).hfov_deg == 90.0
+    finally:
+        narrow.close()
+        if wide is not None:
+            wide.close()
