@@ -153,11 +153,10 @@ REACH_BUCKETS_M = (0.0, 1.0, 2.0, 3.0, 5.0, float("inf"))
 REACH_THRESHOLDS = (0.5, 0.7, 0.9, 0.95)
 
 
-def reach_by_distance(net, env, walks, frames: np.ndarray, rng, anchors: int = 60, per_anchor: int = 300,
-                      thresholds=REACH_THRESHOLDS, buckets=REACH_BUCKETS_M) -> dict:
-    """How often R(x, x*) > thr fires when x is d metres (geodesic) from where x* was taken, per distance bucket:
-    the navigation stage's "reached" (R > tau) against evaluation's (d <= 1 m). Random frame pairs of fresh walks,
-    `per_anchor` partners for each of `anchors` anchors."""
+def distance_pairs(env, walks, rng, anchors: int = 60, per_anchor: int = 300) -> tuple[np.ndarray, np.ndarray]:
+    """Random frame pairs of `walks` (indices into their stacked frames [P, 2]), `per_anchor` partners for each of
+    `anchors` anchors, with the true geodesic distance between where the two were taken [P] (m); pairs with a frame
+    off the grid or out of reach are left out."""
     geo = env.unwrapped.geometry
     nodes = walk_nodes(geo, walks)
     on = np.flatnonzero(nodes >= 0)
@@ -169,8 +168,16 @@ def reach_by_distance(net, env, walks, frames: np.ndarray, rng, anchors: int = 6
         dist.append(field[nodes[js]])
     pairs, d = np.array(rows, np.int64), np.concatenate(dist)
     keep = np.isfinite(d)
-    p = predict_pairs(net, frames, pairs[keep])
-    d = d[keep]
+    return pairs[keep], d[keep]
+
+
+def reach_by_distance(net, env, walks, frames: np.ndarray, rng, anchors: int = 60, per_anchor: int = 300,
+                      thresholds=REACH_THRESHOLDS, buckets=REACH_BUCKETS_M) -> dict:
+    """How often R(x, x*) > thr fires when x is d metres (geodesic) from where x* was taken, per distance bucket:
+    the navigation stage's "reached" (R > tau) against evaluation's (d <= 1 m). Random frame pairs of fresh walks
+    (`distance_pairs`)."""
+    pairs, d = distance_pairs(env, walks, rng, anchors, per_anchor)
+    p = predict_pairs(net, frames, pairs)
     out = {"buckets": [], "thresholds": list(thresholds)}
     for lo, hi in zip(buckets[:-1], buckets[1:]):
         m = (d >= lo) & (d < hi)

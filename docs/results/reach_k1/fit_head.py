@@ -26,7 +26,7 @@ from selfnav.agent.nets import InferenceG
 from selfnav.evaluation.agents import PolicyAgent, run_house
 from selfnav.evaluation.run_eval import agent_cfg, eval_env
 from selfnav.learner.rnet import balanced_pair_loss, sample_pairs
-from selfnav.learner.rnet_job import collect_walks, load_rnet, walk_nodes
+from selfnav.learner.rnet_job import collect_walks, distance_pairs, load_rnet
 
 BUCKETS = (0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0, np.inf)
 THRESHOLDS = (0.5, 0.7, 0.9)
@@ -79,18 +79,7 @@ def temporal_accuracy(score, feats, walk_lens, k, gamma, rng, n=4000):
 @torch.no_grad()
 def by_distance(scores, feats, env, walks, rng, anchors=60, per_anchor=300):
     """For each scorer, the share of pairs it fires on (prob > thr) per true geodesic distance bucket."""
-    geo = env.unwrapped.geometry
-    nodes = walk_nodes(geo, walks)
-    on = np.flatnonzero(nodes >= 0)
-    rows, dist = [], []
-    for a in rng.choice(on, size=min(anchors, len(on)), replace=False):
-        field = geo.distance_field(int(nodes[a]))
-        js = rng.choice(on, size=min(per_anchor, len(on)), replace=False)
-        rows += [(a, int(j)) for j in js]
-        dist.append(field[nodes[js]])
-    pairs, d = np.array(rows), np.concatenate(dist)
-    keep = np.isfinite(d)
-    pairs, d = pairs[keep], d[keep]
+    pairs, d = distance_pairs(env, walks, rng, anchors, per_anchor)
     out = {}
     for name, score in scores.items():
         p = torch.sigmoid(score(feats[pairs[:, 0]], feats[pairs[:, 1]])).numpy()
