@@ -7,9 +7,11 @@ against the preset trained on the same base; success by start-goal distance (the
 Three bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
 ../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/); session 50's house-2 base, trained again after runs/
 was lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
-train_rows.py; session 52 added seeds 3-5 there); and house 14's base (session 52, a house nobody had used: the
-preset and memory.reach_steps=2, in h14/). Each base's folder keeps Random's figure on its eval set where it was
-measured. Arms are compared only within a base.
+train_rows.py; session 52 added seeds 3-5 there); house 14's base (session 52, a house nobody had used: the
+preset and memory.reach_steps=2, in h14/; seeds 3-4 from session 53); and session 53's house-2 base with a
+120-degree camera (env.hfov_deg=120, the preset otherwise; its arm "120" in ../fov_h2/fov/). Each base's folder keeps
+Random's figure on its eval set where it was measured. Arms are compared only within a base (the 120-degree one has
+no preset arm: it is read against s50's, another base).
 """
 
 from __future__ import annotations
@@ -28,8 +30,9 @@ PRIOR = os.path.join(HERE, "..", "search_prior")
 S48_OWN = os.path.join(PRIOR, "s48.jsonl")  # arm "ours": `selfnav eval`'s protocol on session 48's runs
 S48_WRONG = os.path.join(PRIOR, "s48", "u50_s{}_wrong.json")
 BASES = (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2")),
-         ("h14", "h14", ("preset", "steps2")))
-"""Per base: its name, the folder of its evaluations, its arms."""
+         ("h14", "h14", ("preset", "steps2")), ("fov", "../fov_h2/fov", ("120",)))
+"""Per base: its name, the folder of its evaluations (here or beside), its arms. A folder's files are named after
+its last part: <part>_<arm>_s<seed>.json."""
 LAST = 10
 """The training table's window: the navigation stage's last updates."""
 BINS = [(0.0, 2.5), (2.5, 5.0), (5.0, 7.5), (7.5, 10.0), (10.0, None)]
@@ -72,11 +75,12 @@ def collect() -> list[dict]:
                              "bins": _bins_from_goals(r["goals"])},
                      "wrong": _eval(S48_WRONG.format(s))})
     for base, folder, arms in BASES:
-        names = os.listdir(os.path.join(HERE, folder))
+        names = os.listdir(os.path.join(HERE, folder)) if os.path.isdir(os.path.join(HERE, folder)) else []
+        part = os.path.basename(folder)
         for arm in arms:  # every seed whose own-view evaluation is in the folder, in seed order
-            seeds = sorted(int(m[1]) for m in map(re.compile(rf"{folder}_{arm}_s(\d+)\.json").fullmatch, names) if m)
+            seeds = sorted(int(m[1]) for m in map(re.compile(rf"{part}_{arm}_s(\d+)\.json").fullmatch, names) if m)
             for s in seeds:
-                own = os.path.join(HERE, folder, f"{folder}_{arm}_s{s}.json")
+                own = os.path.join(HERE, folder, f"{part}_{arm}_s{s}.json")
                 wrong = own.replace(".json", "_wrong.json")
                 train = own.replace(".json", "_train.json")
                 rows.append({"base": base, "arm": arm, "seed": s, "own": _eval(own),
