@@ -1,10 +1,10 @@
-"""Sessions 49-52's table, from the evaluation JSON kept in this folder (the run folders are not kept): each arm's
+"""Sessions 49-53's table, from the evaluation JSON kept in this folder (the run folders are not kept): each arm's
 SPL by `selfnav eval`'s protocol over its training seeds, with its own goal views and with wrong ones; each arm
 against the preset trained on the same base; success by start-goal distance (the evaluation's 2.5 m bins).
 
     python docs/results/goal_reach_full/table.py
 
-Three bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
+Four bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's runs, their figures in
 ../search_prior/; seed 3 and goal_reach's seeds 0-4 in s49/); session 50's house-2 base, trained again after runs/
 was lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
 train_rows.py; session 52 added seeds 3-5 there); house 14's base (session 52, a house nobody had used: the
