@@ -101,7 +101,8 @@ class MemoryConfig:
     """The goal counts as reached only when R(x_t, x*) > tau_reach on this many steps running, this one included;
     1: eq. 6 as the paper. Offline on a full R (docs/results/reach_rules/, session 49), at 2 the first firing came
     within 1 m of the goal for 24% of goals against 12% at 1, and caught 62% of the true arrivals against 72%; trained
-    at 2 on house 2 (docs/results/goal_reach_full/, sessions 51-52), +3.0 ± 1.5 SPL over six seeds a side."""
+    at 2 on house 2 (docs/results/goal_reach_full/, sessions 51-52), +3.0 ± 1.5 SPL over six seeds a side; on
+    untouched house 14 (sessions 52-53), -1.5 ± 0.9 over five pairs: not carried over, 1 in every preset."""
     reach_graph_edges: int | None = None
     """With a number k, the agent (ours, goals from its memory) also counts its goal reached only if, a step
     earlier, its memory-graph distance to the goal was at most k edges; None: R alone, as the paper."""
