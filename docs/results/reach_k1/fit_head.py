@@ -112,8 +112,7 @@ def collect(run, episodes, seed=777):
         mem, left = agent.memory, st.nav_steps
         while left > 0:
             g = agent.step.embed([obs])
-            far = np.flatnonzero(mem.reach_probs(g[0]).cpu().numpy() < cfg.memory.tau)
-            j = int(rng.choice(far if len(far) else np.arange(mem.size)))
+            j = int(rng.choice(mem.goal_candidates(g[0], cfg.memory.tau)))  # as the actors draw goals
             tj = int(mem.steps[j])
             goal_g = agent.step.embed([mem.obs[j]])[0]
             field = geo.distance_field(geo.state_node(states[tj]))

@@ -118,8 +118,7 @@ def collect(run, episodes, seed=777):
         left = st.nav_steps
         while left > 0:
             g = agent.step.embed([obs])
-            far = np.flatnonzero(mem.reach_probs(g[0]).cpu().numpy() < cfg.memory.tau)
-            j = int(rng.choice(far if len(far) else np.arange(mem.size)))
+            j = int(rng.choice(mem.goal_candidates(g[0], cfg.memory.tau)))  # as the actors draw goals
             tj = int(mem.steps[j])
             # (an entry added while navigating may lack later neighbours: offsets are clipped to the frames so far)
             idx = [min(max(tj + o, 0), len(frames) - 1) for o in OFFSETS]
