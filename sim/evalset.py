@@ -4,7 +4,7 @@ every method and run is evaluated on the same goals."""
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -28,16 +28,15 @@ class EvalSet:
 
     def head(self, n: int) -> "EvalSet":
         """The first n goals (a small fixed evaluation, e.g. for learning curves)."""
-        return EvalSet(self.house, self.views[:n], self.states[:n], self.yaws[:n], self.start_distance[:n],
-                       self.hfov_deg)
+        return replace(self, views=self.views[:n], states=self.states[:n], yaws=self.yaws[:n],
+                       start_distance=self.start_distance[:n])
 
     def with_wrong_views(self) -> "EvalSet":
         """The wrong-goal control's set (`eval --wrong-goals`): goal g keeps its state, heading and distance, with
         the view of goal (g + N // 2) mod N, so an agent is shown another goal while it is scored at its own."""
         if len(self) < 2:
             raise ValueError(f"wrong goals need an eval set of at least 2 goals, not {len(self)}")
-        return EvalSet(self.house, np.roll(self.views, -(len(self) // 2), axis=0), self.states, self.yaws,
-                       self.start_distance, self.hfov_deg)
+        return replace(self, views=np.roll(self.views, -(len(self) // 2), axis=0))
 
     def save(self, path: str):
         arr = np.array([[s.x, s.y, s.layer] for s in self.states], float)
