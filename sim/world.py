@@ -22,6 +22,11 @@ from selfnav.sim.textures import make_texture
 EYE_HEIGHT = 1.25
 MAX_VERTS = 6000  # per visual mesh
 TILE = 1.0  # metres: the largest quad side (floors and ceilings; the width of wall tiles)
+# TinyRenderer takes seconds to minutes for one view when a mesh vertex lies right under or over the eye (its depth
+# and its offset across the view both round to 0 in float32; measured in docs/results/render_stall/). Such an eye is
+# moved back along the view by EYE_NUDGE until every vertex is at least VERTEX_CLEARANCE from its vertical line.
+VERTEX_CLEARANCE = 1e-4  # metres
+EYE_NUDGE = 1e-3  # metres
 
 
 def _bilerp(c, u, v):
@@ -193,11 +198,18 @@ class World:
         self._proj = p.computeProjectionMatrixFOV(vfov, width / height, 0.05, 40.0, physicsClientId=self.client)
         self._own_tex_dir = texture_dir is None
         self._tex_dir = texture_dir or tempfile.mkdtemp(prefix="selfnav-tex-")
+        self._vertex_cells: dict[tuple[int, int], list[tuple[float, float]]] = {}
         self._build()
 
     def _build(self):
         cid = self.client
-        for mat_id, mesh in sorted(house_meshes(self.spec).items()):
+        meshes = sorted(house_meshes(self.spec).items())
+        cells = defaultdict(list)
+        for _, mesh in meshes:
+            for vx, vy, _ in mesh.v:
+                cells[math.floor(vx / VERTEX_CLEARANCE), math.floor(vy / VERTEX_CLEARANCE)].append((vx, vy))
+        self._vertex_cells = dict(cells)
+        for mat_id, mesh in meshes:
             path = os.path.join(self._tex_dir, f"m{mat_id}_{self.spec.materials[mat_id].seed}.png")
             if not os.path.exists(path):
                 Image.fromarray(make_texture(self.spec.materials[mat_id])).save(path)
@@ -220,14 +232,40 @@ class World:
 
     def render(self, x: float, y: float, z: float, yaw: float) -> np.ndarray:
         """[H, W, 3] uint8 RGB seen from a body standing at (x, y) on height z, facing yaw."""
-        eye = (x, y, z + EYE_HEIGHT)
-        target = (x + math.cos(yaw), y + math.sin(yaw), z + EYE_HEIGHT)
+        (ex, ey), c, s = self.eye_xy(x, y, yaw), math.cos(yaw), math.sin(yaw)
+        eye = (ex, ey, z + EYE_HEIGHT)
+        target = (ex + c, ey + s, z + EYE_HEIGHT)
         view = p.computeViewMatrix(eye, target, (0, 0, 1), physicsClientId=self.client)
         _, _, rgba, _, _ = p.getCameraImage(self.width, self.height, view, self._proj, renderer=self._renderer,
                                             lightDirection=(0.4, 0.3, 1.0), lightColor=(1, 1, 1),
                                             lightAmbientCoeff=0.55, lightDiffuseCoeff=0.45, lightSpecularCoeff=0.0,
                                             shadow=0, flags=p.ER_NO_SEGMENTATION_MASK, physicsClientId=self.client)
         return np.asarray(rgba, np.uint8).reshape(self.height, self.width, 4)[:, :, :3].copy()
+
+    def eye_xy(self, x: float, y: float, yaw: float) -> tuple[float, float]:
+        """Where the camera stands for a body at (x, y) facing yaw: (x, y) itself, unless a vertex of the house lies
+        within VERTEX_CLEARANCE of the vertical line through it (right under or over the eye: the renderer's
+        pathological case); then the point EYE_NUDGE (or a few times that) behind it, the first with every vertex
+        clear (or, were none, the clearest of eight)."""
+        c, s = math.cos(yaw), math.sin(yaw)
+        clear = []
+        for k in range(8):
+            clear.append(self._nearest_vertex_xy(x - k * EYE_NUDGE * c, y - k * EYE_NUDGE * s))
+            if clear[-1] >= VERTEX_CLEARANCE:
+                break
+        k = len(clear) - 1 if clear[-1] >= VERTEX_CLEARANCE else int(np.argmax(clear))
+        return (x, y) if k == 0 else (x - k * EYE_NUDGE * c, y - k * EYE_NUDGE * s)
+
+    def _nearest_vertex_xy(self, x: float, y: float) -> float:
+        """The horizontal distance from (x, y) to the nearest mesh vertex, or VERTEX_CLEARANCE where none is nearer
+        (looked up in the vertices' grid of VERTEX_CLEARANCE cells: only the 3 x 3 cells around (x, y) can hold one)."""
+        i, j = math.floor(x / VERTEX_CLEARANCE), math.floor(y / VERTEX_CLEARANCE)
+        best = VERTEX_CLEARANCE
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                for vx, vy in self._vertex_cells.get((i + di, j + dj), ()):
+                    best = min(best, math.hypot(vx - x, vy - y))
+        return best
 
     def close(self):
         if self.client is not None:

@@ -111,3 +111,32 @@ def test_an_unknown_renderer_is_refused():
 
     with pytest.raises(ValueError, match="env.renderer must be 'tiny' or 'egl', got 'vulkan'"):
         apply_overrides(preset("tiny"), ["env.renderer=vulkan"])
+
+
+def test_the_camera_never_stands_right_over_a_mesh_vertex(monkeypatch):
+    """TinyRenderer takes seconds (minutes at 120 degrees) for a view whose eye is right over a vertex: house 2's
+    floor has one at (5.8, 4.9), where session 53's explorer stalled. The camera steps back 1 mm there, and only
+    there."""
+    import math
+
+    from selfnav.agent.config import preset
+    from selfnav.sim import world as world_mod
+    from selfnav.sim.env import make_env
+    from selfnav.sim.geometry import AgentState
+
+    env = make_env(2, preset("cpu"), 10).unwrapped
+    vertices = np.array([v[:2] for m in world_mod.house_meshes(env.world.spec).values() for v in m.v])
+    eyes = []
+    view = world_mod.p.computeViewMatrix
+    monkeypatch.setattr(world_mod.p, "computeViewMatrix", lambda eye, *a, **k: eyes.append(eye) or view(eye, *a, **k))
+    try:
+        for x, y, yaw in ((5.8, 4.9, -math.pi), (5.8 + 1e-9, 4.9, math.pi / 2), (3.3, 2.1, 0.7)):
+            assert np.hypot(*(vertices - (x, y)).T).min() < 1e-4 or (x, y) == (3.3, 2.1)
+            env.render_view(AgentState(x, y, 0), yaw)
+    finally:
+        env.close()
+    clear = [np.hypot(*(vertices - e[:2]).T).min() for e in eyes]
+    assert min(clear) >= world_mod.VERTEX_CLEARANCE, clear
+    assert eyes[0][:2] == pytest.approx((5.8 + world_mod.EYE_NUDGE, 4.9), abs=1e-12)  # 1 mm behind, facing -x
+    assert eyes[1][:2] == pytest.approx((5.8, 4.9 - world_mod.EYE_NUDGE), abs=1e-8)  # facing +y
+    assert eyes[2][:2] == (3.3, 2.1)  # nowhere near a vertex: exactly the body's position
