@@ -9,9 +9,10 @@ Four bases: session 48's house-2 base (the preset's seeds 0-2 are session 48's r
 was lost (the preset, memory.reach_steps=2 and memory.tau_reach=0.9, in s50/, with their training rows, kept by
 train_rows.py; session 52 added seeds 3-5 there); house 14's base (session 52, a house nobody had used: the
 preset and memory.reach_steps=2, in h14/; seeds 3-4 from session 53); and session 53's house-2 base with a
-120-degree camera (env.hfov_deg=120, the preset otherwise; its arm "120" in ../fov_h2/fov/). Each base's folder keeps
-Random's figure on its eval set where it was measured. Arms are compared only within a base (the 120-degree one has
-no preset arm: it is read against s50's, another base).
+120-degree camera (env.hfov_deg=120, the preset otherwise; its arm "120" in ../fov_h2/fov/), and session 54's
+120-degree base on house 14 (../fov_h14/fov14/). Each base's folder keeps Random's figure on its eval set where it
+was measured. Arms are compared within a base, but for the 120-degree bases, which have no preset arm: they are
+read against the 90-degree preset of the same house, another base (ACROSS).
 """
 
 from __future__ import annotations
@@ -30,9 +31,13 @@ PRIOR = os.path.join(HERE, "..", "search_prior")
 S48_OWN = os.path.join(PRIOR, "s48.jsonl")  # arm "ours": `selfnav eval`'s protocol on session 48's runs
 S48_WRONG = os.path.join(PRIOR, "s48", "u50_s{}_wrong.json")
 BASES = (("s48", "s49", ("preset", "reach")), ("s50", "s50", ("preset", "tau9", "steps2")),
-         ("h14", "h14", ("preset", "steps2")), ("fov", "../fov_h2/fov", ("120",)))
+         ("h14", "h14", ("preset", "steps2")), ("fov", "../fov_h2/fov", ("120",)),
+         ("fov14", "../fov_h14/fov14", ("120",)))
 """Per base: its name, the folder of its evaluations (here or beside), its arms. A folder's files are named after
 its last part: <part>_<arm>_s<seed>.json."""
+ACROSS = {"fov": "s50", "fov14": "h14"}
+"""Bases with no preset arm of their own, read against another base's preset on the same house (the same seeds,
+the same goal positions; the base-to-base spread is in the difference)."""
 LAST = 10
 """The training table's window: the navigation stage's last updates."""
 BINS = [(0.0, 2.5), (2.5, 5.0), (5.0, 7.5), (7.5, 10.0), (10.0, None)]
@@ -111,12 +116,13 @@ def main() -> int:
               f"{_se(own):.1f} | {' / '.join(f'{x:.1f}' for x in wrong)} | {np.mean(diff):+.1f} ± {_se(diff):.1f} |")
     print()
     for (base, arm), rs in groups.items():
-        ref = groups.get((base, "preset"))
+        ref = groups.get((ACROSS.get(base, base), "preset"))
         if arm == "preset" or not ref:
             continue
         a = [100 * r["own"]["spl"] for r in rs]
         b = [100 * r["own"]["spl"] for r in ref]
-        line = f"{base}: {arm} - preset over seeds {np.mean(a) - np.mean(b):+.1f} ± {np.hypot(_se(a), _se(b)):.1f}"
+        of = "preset" if base not in ACROSS else f"{ACROSS[base]}'s preset (another base)"
+        line = f"{base}: {arm} - {of} over seeds {np.mean(a) - np.mean(b):+.1f} ± {np.hypot(_se(a), _se(b)):.1f}"
         pairs = {r["seed"]: 100 * r["own"]["spl"] for r in ref}
         d = [100 * r["own"]["spl"] - pairs[r["seed"]] for r in rs if r["seed"] in pairs]
         if len(d) > 1:
