@@ -129,9 +129,11 @@ def test_the_camera_never_stands_right_over_a_mesh_vertex(monkeypatch):
     eyes = []
     view = world_mod.p.computeViewMatrix
     monkeypatch.setattr(world_mod.p, "computeViewMatrix", lambda eye, *a, **k: eyes.append(eye) or view(eye, *a, **k))
+    poses = ((5.8, 4.9, -math.pi), (5.8 + 1e-9, 4.9, math.pi / 2), (3.3, 2.1, 0.7))
+    nearest = [np.hypot(*(vertices - (x, y)).T).min() for x, y, _ in poses]
+    assert nearest[0] < 1e-9 and nearest[1] < 1e-8 and nearest[2] > 0.01  # two right over a vertex, one clear of all
     try:
-        for x, y, yaw in ((5.8, 4.9, -math.pi), (5.8 + 1e-9, 4.9, math.pi / 2), (3.3, 2.1, 0.7)):
-            assert np.hypot(*(vertices - (x, y)).T).min() < 1e-4 or (x, y) == (3.3, 2.1)
+        for x, y, yaw in poses:
             env.render_view(AgentState(x, y, 0), yaw)
     finally:
         env.close()
