@@ -64,7 +64,10 @@ def _bins(breakdown: list[dict]) -> list[dict]:
 
 
 def _eval(path: str) -> dict:
-    d = json.load(open(path))
+    try:
+        d = json.load(open(path))
+    except json.JSONDecodeError as e:
+        raise SystemExit(f"{path}: not an evaluation's JSON ({e}); an empty file is one still being written")
     return {"spl": d["spl"], "success": d["success"], "coverage_m2": d["coverage_m2"], "bins": _bins(d["breakdown"])}
 
 
@@ -86,10 +89,14 @@ def collect() -> list[dict]:
             seeds = sorted(int(m[1]) for m in map(re.compile(rf"{part}_{arm}_s(\d+)\.json").fullmatch, names) if m)
             for s in seeds:
                 own = os.path.join(HERE, folder, f"{part}_{arm}_s{s}.json")
+                if os.path.getsize(own) == 0:
+                    print(f"(left out: {os.path.relpath(own, HERE)} is empty, an evaluation still running)",
+                          file=sys.stderr)
+                    continue
                 wrong = own.replace(".json", "_wrong.json")
                 train = own.replace(".json", "_train.json")
                 rows.append({"base": base, "arm": arm, "seed": s, "own": _eval(own),
-                             "wrong": _eval(wrong) if os.path.exists(wrong) else None,
+                             "wrong": _eval(wrong) if os.path.exists(wrong) and os.path.getsize(wrong) else None,
                              "train": json.load(open(train))["rows"] if os.path.exists(train) else None})
     return rows
 
