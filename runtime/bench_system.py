@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from selfnav.actors.core import ActorCore
-from selfnav.agent.config import Config, preset as make_preset
+from selfnav.agent.config import Config, apply_overrides, preset as make_preset
 from selfnav.agent.models import build_models, load_arrays
 from selfnav.agent.nets import InferenceG
 from selfnav.learner.core import LearnerCore
@@ -36,8 +36,17 @@ from selfnav.sim.env import make_env
 WARMUP_S = 6.0
 
 
-def _walk_cfg_args(preset: str, house: str) -> list[str]:
-    return ["--preset", preset, "--house", house, "--set", "rnet.walk_len=1000000", "--set", "rnet.n_walks=1000"]
+def _config(preset: str, overrides=()) -> Config:
+    return apply_overrides(make_preset(preset), list(overrides))
+
+
+def _set_args(overrides) -> list[str]:
+    return [a for o in overrides for a in ("--set", o)]
+
+
+def _walk_cfg_args(preset: str, house: str, overrides=()) -> list[str]:
+    return ["--preset", preset, "--house", house, *_set_args(overrides), "--set", "rnet.walk_len=1000000", "--set",
+            "rnet.n_walks=1000"]
 
 
 def collect_debug(cfg: Config, house, window: float) -> float:
@@ -58,7 +67,7 @@ def collect_debug(cfg: Config, house, window: float) -> float:
         return (core.counters["env_steps"] - s0) / (time.monotonic() - t0)
 
 
-def collect_zenoh(preset: str, house: str, n_actors: int, window: float) -> float:
+def collect_zenoh(preset: str, house: str, n_actors: int, window: float, overrides=()) -> float:
     ep = free_endpoint()
     t = ZenohTransport(ZenohSettings(listen=[ep]))
     lock, log = threading.Lock(), []
@@ -69,7 +78,7 @@ def collect_zenoh(preset: str, house: str, n_actors: int, window: float) -> floa
             log.append((time.monotonic(), n))
 
     t.subscribe(keys.all_of("bench", "walk"), on)
-    procs = [subprocess.Popen(selfnav_argv("actor", *_walk_cfg_args(preset, house), "--run", "bench", "--id", f"a{i}",
+    procs = [subprocess.Popen(selfnav_argv("actor", *_walk_cfg_args(preset, house, overrides), "--run", "bench", "--id", f"a{i}",
                                            "--connect", ep, "--seed", str(i + 1)),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=selfnav_env())
              for i in range(n_actors)]
@@ -146,23 +155,23 @@ def stage_sps(rows: list[dict]) -> dict:
     return out
 
 
-def train_stage_sps(preset: str, house: str, actors: int) -> dict:
+def train_stage_sps(preset: str, house: str, actors: int, overrides=()) -> dict:
     with tempfile.TemporaryDirectory() as out:
         run = os.path.join(out, "run")
-        subprocess.run(selfnav_argv("train", "--preset", preset, "--house", house, "--out", run, "--actors",
-                                    str(actors), "--no-progress"),
+        subprocess.run(selfnav_argv("train", "--preset", preset, "--house", house, *_set_args(overrides), "--out", run,
+                                    "--actors", str(actors), "--no-progress"),
                        check=True, capture_output=True, timeout=3600, env=selfnav_env())
         rows = [json.loads(line) for line in open(os.path.join(run, "metrics.jsonl"))]
     return stage_sps(rows)
 
 
-def _env_and_g_loop(preset: str, house: str, steps: int, with_g: bool, out_q, barrier):
+def _env_and_g_loop(preset: str, house: str, steps: int, with_g: bool, out_q, barrier, overrides=()):
     """One process: an actor's envs stepped at random and, with_g, g run on their views as an actor runs it; nothing
     else."""
     import torch
 
     torch.set_num_threads(1)
-    cfg = make_preset(preset)
+    cfg = _config(preset, overrides)
     envs = [make_env(house, cfg, max_steps=10**9) for _ in range(cfg.runtime.envs_per_actor)]
     embed = InferenceG(build_models(cfg)["rnet"].eval(), cfg.runtime.inference_g) if with_g else None
     for i, e in enumerate(envs):
@@ -180,13 +189,14 @@ def _env_and_g_loop(preset: str, house: str, steps: int, with_g: bool, out_q, ba
         e.close()
 
 
-def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, with_g: bool = True) -> float:
+def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, with_g: bool = True,
+                  overrides=()) -> float:
     """What the env and g alone allow: the summed steps/s of `procs` processes that only step envs and run g (the
     pipeline's floor of work per step), on the same cores as a training run; with_g=False, the env alone (issue
     12's throughput target is a fraction of that)."""
     ctx = mp.get_context("spawn")
     q, barrier = ctx.Queue(), ctx.Barrier(procs)
-    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, with_g, q, barrier)) for _ in range(procs)]
+    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, with_g, q, barrier, tuple(overrides))) for _ in range(procs)]
     for p in ps:
         p.start()
     total = sum(q.get(timeout=600) for _ in ps)
@@ -195,24 +205,28 @@ def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, wit
     return total
 
 
-def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, train: bool = True) -> dict:
+def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, train: bool = True,
+                 overrides=()) -> dict:
+    """Every figure of the module docstring on `preset` with `overrides` (SECTION.FIELD=VALUE items, as --set) applied
+    alike to the debug loop, the actor processes, the env-alone loops and the training run."""
     import torch
 
     torch.set_num_threads(1)
-    cfg = make_preset(preset)
+    overrides = tuple(overrides)
+    cfg = _config(preset, overrides)
     cfg.rnet.walk_len, cfg.rnet.n_walks = 1_000_000, 1000
     debug = collect_debug(cfg, house, window)
-    one = collect_zenoh(preset, house, 1, window)
-    two = collect_zenoh(preset, house, 2, window)
-    out = {"preset": preset, "house": house, "window_s": window,
+    one = collect_zenoh(preset, house, 1, window, overrides)
+    two = collect_zenoh(preset, house, 2, window, overrides)
+    out = {"preset": preset, "house": house, "overrides": list(overrides), "window_s": window,
            "collection_steps_per_s": {"debug": round(debug, 1), "zenoh_1_actor": round(one, 1),
                                       "zenoh_2_actors": round(two, 1)},
            "zenoh_one_actor_over_debug": round(one / debug, 3), "two_actors_over_one": round(two / one, 3),
-           "weight_broadcast": broadcast_latency(make_preset(preset))}
+           "weight_broadcast": broadcast_latency(_config(preset, overrides))}
     if train:
-        env_only = env_and_g_sps(preset, house, with_g=False)
-        floor = env_and_g_sps(preset, house)
-        stages = train_stage_sps(preset, house, 2)
+        env_only = env_and_g_sps(preset, house, with_g=False, overrides=overrides)
+        floor = env_and_g_sps(preset, house, overrides=overrides)
+        stages = train_stage_sps(preset, house, 2, overrides)
         out["env_steps_per_s"] = round(env_only, 1)
         out["env_and_g_steps_per_s"] = round(floor, 1)
         out["stages"] = stages

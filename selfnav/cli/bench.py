@@ -67,7 +67,13 @@ def cmd_bench_dashboard(a) -> int:
 def cmd_bench_system(a) -> int:
     from selfnav.runtime.bench_system import bench_system
 
-    res = bench_system(preset=a.preset, house=a.house, window=a.window, train=not a.no_train)
+    from selfnav.agent.config import apply_overrides, preset
+
+    try:
+        apply_overrides(preset(a.preset), a.overrides)  # a bad item is named here, before any process starts
+    except ValueError as e:
+        raise SystemExit(f"selfnav bench system: invalid configuration: {e}")
+    res = bench_system(preset=a.preset, house=a.house, window=a.window, train=not a.no_train, overrides=a.overrides)
     print(json.dumps(res, indent=1) if a.json else res)
     return 0
 
@@ -119,5 +125,8 @@ def add_commands(sub) -> None:
     bs.add_argument("--house", default="0")
     bs.add_argument("--window", type=float, default=20.0, help="seconds measured per setting (default 20)")
     bs.add_argument("--no-train", action="store_true", help="skip the exploration-stage run")
+    bs.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                    help="override one config field everywhere the benchmark builds one, e.g. --set env.hfov_deg=120 "
+                    "(repeatable)")
     bs.add_argument("--json", action="store_true")
     bs.set_defaults(fn=cmd_bench_system)
