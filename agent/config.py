@@ -30,8 +30,8 @@ class EnvConfig:
     turn_deg: float = 45.0
     """Degrees turned by each turn action (the paper: 45)."""
     hfov_deg: float = 90.0
-    """Horizontal field of view of the camera in degrees (the paper does not state one; 90 is Habitat's default).
-    Eval sets record theirs, and a run refuses one rendered at another."""
+    """Horizontal field of view of the camera in degrees (the paper does not state one; 90 is Habitat's default, the
+    cpu preset's 120). Eval sets record theirs, and a run refuses one rendered at another."""
     n_rooms: int | None = None
     """Rooms per floor of generated houses (None: drawn from 5..8)."""
     n_floors: int = 1
@@ -508,7 +508,11 @@ def preset(name: str) -> Config:
     if name == "cpu":
         return Config(
             preset="cpu",
-            env=EnvConfig(width=64, height=64, n_rooms=5),
+            # a 120-degree camera (since session 56): at 64x64 a pixel of a 90-degree view spans 1.4 degrees. Ours-dense
+            # on development house 2, seeds 0-2, 16.6 ± 0.8 SPL against 90 degrees' 14.2 ± 1.0 over six (paired +2.2 ±
+            # 1.8); on house 14, seeds 0-1, 16.4 / 13.8 against 10.9 ± 0.5 over five (paired +3.5 ± 2.0); R's train
+            # accuracy +0.6-0.7 points; R +17%, exploration +22% wall time (docs/results/fov_h2/, fov_h14/)
+            env=EnvConfig(width=64, height=64, n_rooms=5, hfov_deg=120),
             # 12 epochs: R's accuracy on fresh walks 0.808 (3) -> 0.863 (6) on house 2, 0.872 (6) -> 0.887 (9) on
             # house 3, where twice the walks or augmentation at 6 epochs' SGD steps scored lower
             # (docs/results/rnet_dev_h2/). The rate decays along half a cosine (since session 29): +0.5 points on house
