@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
+import queue
 import subprocess
 import tempfile
 import threading
@@ -199,10 +200,20 @@ def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, wit
     ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, with_g, q, barrier, tuple(overrides))) for _ in range(procs)]
     for p in ps:
         p.start()
-    total = sum(q.get(timeout=600) for _ in ps)
+    got, deadline = [], time.monotonic() + 600
+    while len(got) < procs:
+        try:
+            got.append(q.get(timeout=1.0))
+        except queue.Empty:
+            dead = [p.exitcode for p in ps if p.exitcode not in (None, 0)]
+            if dead or time.monotonic() > deadline:
+                for p in ps:
+                    p.terminate()
+                raise RuntimeError(f"env_and_g_sps: {len(got)} of {procs} loop processes reported"
+                                   + (f"; exit codes {dead}" if dead else " within 600 s"))
     for p in ps:
         p.join()
-    return total
+    return sum(got)
 
 
 def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, train: bool = True,

@@ -381,6 +381,15 @@ def test_stage_throughput_from_metrics_rows():
                                "navigate": {"updates": 2, "env_steps": 1000, "steps_per_s": 200.0}}
 
 
+def test_the_env_alone_benchmark_names_a_loop_that_died_at_once():
+    """A loop process that dies (here: a house file that does not exist) fails `env_and_g_sps` with its exit code
+    as soon as it is seen (before: an empty-queue error after waiting 600 s for a result that never came)."""
+    from selfnav.runtime.bench_system import env_and_g_sps
+
+    with pytest.raises(RuntimeError, match=r"0 of 2 loop processes reported; exit codes \[1(, 1)?\]"):
+        env_and_g_sps("tiny", "no_such_house.json", procs=2, steps=1, with_g=False)
+
+
 def test_two_actors_over_zenoh_stopped_by_sigterm_then_sigkilled_resume_to_the_end(tmp_path):
     """`selfnav train --actors 2` over Zenoh on loopback, stopped twice and finished by `--resume`: SIGTERM to the
     launcher after the second exploration update (it stops learner and actors, exits 130 and leaves a checkpoint);
