@@ -79,8 +79,8 @@ def collect_zenoh(preset: str, house: str, n_actors: int, window: float, overrid
             log.append((time.monotonic(), n))
 
     t.subscribe(keys.all_of("bench", "walk"), on)
-    procs = [subprocess.Popen(selfnav_argv("actor", *_walk_cfg_args(preset, house, overrides), "--run", "bench", "--id", f"a{i}",
-                                           "--connect", ep, "--seed", str(i + 1)),
+    procs = [subprocess.Popen(selfnav_argv("actor", *_walk_cfg_args(preset, house, overrides), "--run", "bench",
+                                           "--id", f"a{i}", "--connect", ep, "--seed", str(i + 1)),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=selfnav_env())
              for i in range(n_actors)]
     try:
@@ -197,7 +197,8 @@ def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, wit
     12's throughput target is a fraction of that)."""
     ctx = mp.get_context("spawn")
     q, barrier = ctx.Queue(), ctx.Barrier(procs)
-    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, with_g, q, barrier, tuple(overrides))) for _ in range(procs)]
+    ps = [ctx.Process(target=_env_and_g_loop, args=(preset, house, steps, with_g, q, barrier, tuple(overrides)))
+          for _ in range(procs)]
     for p in ps:
         p.start()
     got, deadline = [], time.monotonic() + 600

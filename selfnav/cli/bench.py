@@ -65,9 +65,8 @@ def cmd_bench_dashboard(a) -> int:
 
 
 def cmd_bench_system(a) -> int:
-    from selfnav.runtime.bench_system import bench_system
-
     from selfnav.agent.config import apply_overrides, preset
+    from selfnav.runtime.bench_system import bench_system
 
     try:
         apply_overrides(preset(a.preset), a.overrides)  # a bad item is named here, before any process starts
