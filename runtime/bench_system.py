@@ -210,6 +210,7 @@ def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, wit
             if dead or time.monotonic() > deadline:
                 for p in ps:
                     p.terminate()
+                    p.join(10)
                 raise RuntimeError(f"env_and_g_sps: {len(got)} of {procs} loop processes reported"
                                    + (f"; exit codes {dead}" if dead else " within 600 s"))
     for p in ps:
