@@ -13,6 +13,7 @@ from selfnav.agent.config import preset
 from selfnav.agent.memory import SceneMemory
 from selfnav.agent.nets import InferenceG, ReachabilityNet, make_policy
 from selfnav.learner.ppo import RunningMoments, make_optimizer, ppo_update
+from selfnav.runtime.child import gather
 
 
 def _walk_actions(n: int, seed: int = 0) -> list[int]:
@@ -77,7 +78,7 @@ def bench_env(house=0, steps: int = 600, sizes=((160, 120), (64, 64))) -> dict:
     procs = [ctx.Process(target=_step_loop, args=(house, w, h, steps, q, barrier)) for _ in range(2)]
     for pr in procs:
         pr.start()
-    times = [q.get(timeout=600) for _ in procs]
+    times = gather(procs, q, "bench env's two-process loop")
     for pr in procs:
         pr.join(timeout=60)
     two = 2 * steps / max(times)

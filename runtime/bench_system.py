@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
-import queue
 import subprocess
 import tempfile
 import threading
@@ -29,7 +28,7 @@ from selfnav.learner.core import LearnerCore
 from selfnav.protocol import keys
 from selfnav.protocol.codec import decode, encode
 from selfnav.protocol.transport import InProcBus, InProcTransport, ZenohSettings, ZenohTransport
-from selfnav.runtime.child import selfnav_argv, selfnav_env
+from selfnav.runtime.child import gather, selfnav_argv, selfnav_env
 from selfnav.runtime.runs import free_endpoint
 from selfnav.runtime.workers import ActorWorker, LearnerWorker
 from selfnav.sim.env import make_env
@@ -37,7 +36,8 @@ from selfnav.sim.env import make_env
 WARMUP_S = 6.0
 
 
-def _config(preset: str, overrides=()) -> Config:
+def bench_config(preset: str, overrides=()) -> Config:
+    """The preset with SECTION.FIELD=VALUE items applied, as `--set` does (a bad item raises ValueError naming it)."""
     return apply_overrides(make_preset(preset), list(overrides))
 
 
@@ -172,7 +172,7 @@ def _env_and_g_loop(preset: str, house: str, steps: int, with_g: bool, out_q, ba
     import torch
 
     torch.set_num_threads(1)
-    cfg = _config(preset, overrides)
+    cfg = bench_config(preset, overrides)
     envs = [make_env(house, cfg, max_steps=10**9) for _ in range(cfg.runtime.envs_per_actor)]
     embed = InferenceG(build_models(cfg)["rnet"].eval(), cfg.runtime.inference_g) if with_g else None
     for i, e in enumerate(envs):
@@ -201,18 +201,7 @@ def env_and_g_sps(preset: str, house: str, procs: int = 2, steps: int = 300, wit
           for _ in range(procs)]
     for p in ps:
         p.start()
-    got, deadline = [], time.monotonic() + 600
-    while len(got) < procs:
-        try:
-            got.append(q.get(timeout=1.0))
-        except queue.Empty:
-            dead = [p.exitcode for p in ps if p.exitcode not in (None, 0)]
-            if dead or time.monotonic() > deadline:
-                for p in ps:
-                    p.terminate()
-                    p.join(10)
-                raise RuntimeError(f"env_and_g_sps: {len(got)} of {procs} loop processes reported"
-                                   + (f"; exit codes {dead}" if dead else " within 600 s"))
+    got = gather(ps, q, "env_and_g_sps")
     for p in ps:
         p.join()
     return sum(got)
@@ -226,7 +215,7 @@ def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, 
 
     torch.set_num_threads(1)
     overrides = tuple(overrides)
-    cfg = _config(preset, overrides)
+    cfg = bench_config(preset, overrides)
     cfg.rnet.walk_len, cfg.rnet.n_walks = 1_000_000, 1000
     debug = collect_debug(cfg, house, window)
     one = collect_zenoh(preset, house, 1, window, overrides)
@@ -235,7 +224,7 @@ def bench_system(preset: str = "quick", house: str = "0", window: float = 20.0, 
            "collection_steps_per_s": {"debug": round(debug, 1), "zenoh_1_actor": round(one, 1),
                                       "zenoh_2_actors": round(two, 1)},
            "zenoh_one_actor_over_debug": round(one / debug, 3), "two_actors_over_one": round(two / one, 3),
-           "weight_broadcast": broadcast_latency(_config(preset, overrides))}
+           "weight_broadcast": broadcast_latency(bench_config(preset, overrides))}
     if train:
         env_only = env_and_g_sps(preset, house, with_g=False, overrides=overrides)
         floor = env_and_g_sps(preset, house, overrides=overrides)

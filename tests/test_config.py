@@ -196,11 +196,11 @@ def test_the_navigation_stage_starts_from_the_explorer_as_nav_init_says(tmp_path
 def test_bench_system_applies_set_items_everywhere_and_names_a_bad_one(cli):
     """`bench system --set` names a bad item before any process starts; a good one reaches the config of the loops
     in this process and the command lines of the actor processes, ahead of the benchmark's own walk settings."""
-    from selfnav.runtime.bench_system import _config, _walk_cfg_args
+    from selfnav.runtime.bench_system import _walk_cfg_args, bench_config
 
     r = cli("bench", "system", "--preset", "tiny", "--set", "env.nope=1")
     assert r.returncode == 1 and "bench system: invalid configuration: 'env.nope=1'" in r.stderr
-    assert _config("tiny", ["env.hfov_deg=120"]).env.hfov_deg == 120 and _config("tiny").env.hfov_deg == 90
+    assert bench_config("tiny", ["env.hfov_deg=120"]).env.hfov_deg == 120 and bench_config("tiny").env.hfov_deg == 90
     argv = _walk_cfg_args("tiny", "3", ["env.hfov_deg=120"])
     assert argv[:6] == ["--preset", "tiny", "--house", "3", "--set", "env.hfov_deg=120"]
     assert argv[6:] == ["--set", "rnet.walk_len=1000000", "--set", "rnet.n_walks=1000"]

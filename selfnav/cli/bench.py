@@ -65,11 +65,10 @@ def cmd_bench_dashboard(a) -> int:
 
 
 def cmd_bench_system(a) -> int:
-    from selfnav.agent.config import apply_overrides, preset
-    from selfnav.runtime.bench_system import bench_system
+    from selfnav.runtime.bench_system import bench_config, bench_system
 
     try:
-        apply_overrides(preset(a.preset), a.overrides)  # a bad item is named here, before any process starts
+        bench_config(a.preset, a.overrides)  # a bad item is named here, before any process starts
     except ValueError as e:
         raise SystemExit(f"selfnav bench system: invalid configuration: {e}")
     res = bench_system(preset=a.preset, house=a.house, window=a.window, train=not a.no_train, overrides=a.overrides)

@@ -8,6 +8,7 @@ import numpy as np
 
 from selfnav.runtime.bench_system import env_and_g_sps
 
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--house", default="14")
