@@ -1,9 +1,10 @@
 """Every untouched house of the cpu reproductions side by side, and the paper's claims over all of them.
 
-    .venv/bin/python docs/results/untouched_houses.py [report.json ...]
+    .venv/bin/python docs/results/untouched_houses.py [--metric success] [report.json ...]
 
 Reads each reproduction's report.json (by default houses 7-8, 9-10 and 12-13) and prints, per house, each method's
-mean SPL over its finished seeds, then the claims over the houses: each house weighs the same, and the error of a
+mean SPL (or, with `--metric success`, success rate: how much of an SPL ratio is reaching more goals, and how much
+is reaching them by shorter paths) over its finished seeds, then the claims over the houses: each house weighs the same, and the error of a
 ratio of means is the spread between houses (a house is the unit that was not tuned on), by the delta method.
 The reproductions differ in R's training (6, 9, then 12 epochs with a decaying rate); their navigation settings
 are the same (the ours_dense config.json files differ only there and in knobs added later, present at their off
@@ -26,12 +27,12 @@ CLAIMS = (("supervised_nav", "random", 1.5), ("ours_sparse", "random", 1.5),
           ("ours_dense", "goal_blind", 1.0))  # does the navigator use its goal at all?
 
 
-def house_seeds(paths):
-    """{house: {method: [spl of each finished seed]}} over every report, in the order given."""
+def house_seeds(paths, metric="spl"):
+    """{house: {method: [`metric` of each finished seed]}} over every report, in the order given."""
     houses = {}
     for path in paths:
         for house, methods in json.loads(Path(path).read_text())["per_seed"].items():
-            houses[house] = {m: [row["spl"] for row in methods[m] if row["spl"] is not None] for m in METHODS}
+            houses[house] = {m: [row[metric] for row in methods[m] if row[metric] is not None] for m in METHODS}
     return houses
 
 
@@ -39,8 +40,9 @@ def mean(xs):
     return sum(xs) / len(xs)
 
 
-def main(paths) -> None:
-    houses = house_seeds(paths)
+def main(paths, metric="spl") -> None:
+    houses = house_seeds(paths, metric)
+    print(f"{metric} (%)")
     print("house  seeds  " + "  ".join(f"{m:>14s}" for m in METHODS))
     for house, h in houses.items():
         print(f"{house:>5s}  {len(h['ours_dense']):5d}  " + "  ".join(f"{100 * mean(h[m]):14.1f}" for m in METHODS))
@@ -52,4 +54,10 @@ def main(paths) -> None:
 
 
 if __name__ == "__main__":
-    main([Path(p) for p in sys.argv[1:]] or DEFAULT)
+    args = sys.argv[1:]
+    metric = "spl"
+    if args[:1] == ["--metric"]:
+        if len(args) < 2 or args[1] not in ("spl", "success"):
+            sys.exit("untouched_houses.py: --metric takes spl or success")
+        metric, args = args[1], args[2:]
+    main([Path(p) for p in args] or DEFAULT, metric)
