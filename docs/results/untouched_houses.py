@@ -4,14 +4,15 @@
 
 Reads each reproduction's report.json (by default houses 7-8, 9-10 and 12-13) and prints, per house, each method's
 mean SPL (or, with `--metric success`, success rate: how much of an SPL ratio is reaching more goals, and how much
-is reaching them by shorter paths) over its finished seeds, then the claims over the houses: each house weighs the same, and the error of a
-ratio of means is the spread between houses (a house is the unit that was not tuned on), by the delta method.
+reaching them by shorter paths) over its finished seeds, then the claims over the houses: each house weighs the
+same, and the error of a ratio of means is the spread between houses (a house is the unit that was not tuned on), by
+the delta method.
 The reproductions differ in R's training (6, 9, then 12 epochs with a decaying rate); their navigation settings
 are the same (the ours_dense config.json files differ only there and in knobs added later, present at their off
 defaults). A house with fewer finished seeds is listed with its count.
 """
+import argparse
 import json
-import sys
 from pathlib import Path
 
 from selfnav.evaluation.metrics import paired_ratio_se
@@ -54,10 +55,8 @@ def main(paths, metric="spl") -> None:
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    metric = "spl"
-    if args[:1] == ["--metric"]:
-        if len(args) < 2 or args[1] not in ("spl", "success"):
-            sys.exit("untouched_houses.py: --metric takes spl or success")
-        metric, args = args[1], args[2:]
-    main([Path(p) for p in args] or DEFAULT, metric)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("reports", nargs="*", type=Path, help="report.json files (default: houses 7-8, 9-10, 12-13)")
+    ap.add_argument("--metric", choices=("spl", "success"), default="spl", help="what each claim compares")
+    a = ap.parse_args()
+    main(a.reports or DEFAULT, a.metric)
